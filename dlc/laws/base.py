@@ -1,0 +1,147 @@
+"""The records that flow through the loop: measurement → law → commands.
+
+Data flows one way: JSBSim state → :class:`Measurement` (built by
+``dlc.sim``) → law → :class:`Commands` → ``dlc.sim`` writes the external-law
+properties → JSBSim. Laws never import JSBSim.
+
+Axes and units (SI, radians) follow the JSBSim/flight-mechanics conventions:
+body x forward, y right, z down; angles positive by the right-hand rule.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+from typing import Protocol, runtime_checkable
+
+
+@dataclass(frozen=True, slots=True)
+class Measurement:
+    """One sample of the aircraft state as the laws see it.
+
+    Attributes
+    ----------
+    t_s : simulation time [s]
+    alpha_rad : angle of attack [rad], positive nose up relative to the airflow
+    beta_rad : sideslip [rad], positive wind from the right
+    q_radps, p_radps, r_radps : body pitch/roll/yaw rates [rad/s]
+    theta_rad : pitch attitude [rad], positive nose up
+    phi_rad : bank angle [rad], positive right wing down
+    psi_rad : true heading [rad], 0 = north, positive clockwise
+    gamma_rad : flight-path angle [rad] (relative to the ground), positive climbing
+    track_rad : ground track [rad], 0 = north, positive clockwise
+    speed_mps : true airspeed [m/s]
+    ground_speed_mps : ground speed [m/s]
+    mach : Mach number [-]
+    qbar_pa : dynamic pressure [Pa]
+    altitude_m : altitude above mean sea level [m]
+    altitude_agl_m : height above ground level [m]
+    vertical_speed_mps : rate of climb [m/s], positive up
+    north_m, east_m : position relative to the initial position [m]
+    nz_g : normal load factor [g], 1 in level flight
+    alpha_trim_rad : the conventional law's alpha_trim [rad] (running in parallel)
+    canard_rad : symmetric canard position [rad], positive trailing edge down
+    elevator_rad : symmetric elevon position [rad], positive trailing edge down
+    throttle_norm : throttle position [0..1]
+    weight_on_wheels : True when any main gear touches the ground
+    """
+
+    t_s: float
+    alpha_rad: float
+    beta_rad: float
+    q_radps: float
+    p_radps: float
+    r_radps: float
+    theta_rad: float
+    phi_rad: float
+    psi_rad: float
+    gamma_rad: float
+    track_rad: float
+    speed_mps: float
+    ground_speed_mps: float
+    mach: float
+    qbar_pa: float
+    altitude_m: float
+    altitude_agl_m: float
+    vertical_speed_mps: float
+    north_m: float
+    east_m: float
+    nz_g: float
+    alpha_trim_rad: float
+    canard_rad: float
+    elevator_rad: float
+    throttle_norm: float
+    weight_on_wheels: bool
+
+
+@dataclass(frozen=True, slots=True)
+class PilotInput:
+    """The pilot's inceptors, normalised.
+
+    Attributes
+    ----------
+    pitch_stick : [-1, +7/6]; +1 = full aft (pull, nose/flight path up) at the
+        soft stop, up to +7/6 at the hard stop (extra aft travel, delta mode),
+        -1 = full forward. 0 = neutral.
+    roll_stick : [-1, 1]; +1 = full right.
+    pedal : [-1, 1]; +1 = full right pedal (nose right).
+    throttle_lever : [0, 1]; used when no auto-throttle is engaged.
+    """
+
+    pitch_stick: float = 0.0
+    roll_stick: float = 0.0
+    pedal: float = 0.0
+    throttle_lever: float = 0.0
+
+
+@dataclass(frozen=True, slots=True)
+class Commands:
+    """What a law commands. ``None`` = this law does not command that input
+    (the conventional JSBSim FCS keeps it, or another law sets it).
+
+    Attributes
+    ----------
+    canard_rad : symmetric canard command [rad], positive trailing edge down
+    elevator_rad : symmetric elevator command (all four elevons) [rad], TED positive
+    aileron_rad : differential elevon command [rad]; positive = left elevons
+        trailing edge down, right up (rolls right)
+    rudder_rad : rudder command [rad], positive trailing edge left (nose left)
+    throttle_norm : throttle command [0..1]
+    """
+
+    canard_rad: float | None = None
+    elevator_rad: float | None = None
+    aileron_rad: float | None = None
+    rudder_rad: float | None = None
+    throttle_norm: float | None = None
+
+    def merged(self, other: "Commands") -> "Commands":
+        """Fields of ``other`` that are not ``None`` override this record's."""
+        return Commands(
+            *(
+                o if o is not None else s
+                for s, o in zip(
+                    (self.canard_rad, self.elevator_rad, self.aileron_rad, self.rudder_rad, self.throttle_norm),
+                    (other.canard_rad, other.elevator_rad, other.aileron_rad, other.rudder_rad, other.throttle_norm),
+                )
+            )
+        )
+
+
+@runtime_checkable
+class Law(Protocol):
+    """A control law in the loop.
+
+    ``rate_hz`` must divide the 120 Hz base rate (120, 60, 40, 30, ...). The
+    simulator calls :meth:`update` at that rate and holds the returned
+    commands between updates. ``telemetry`` (optional) returns a flat dict of
+    floats that the simulator records each update (names with units).
+    """
+
+    name: str
+    rate_hz: float
+
+    def reset(self, meas: Measurement) -> None:
+        """Initialise internal states at the trimmed condition ``meas``."""
+
+    def update(self, meas: Measurement, pilot: PilotInput) -> Commands:
+        """One step of the law."""
