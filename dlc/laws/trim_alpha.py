@@ -1,0 +1,92 @@
+"""Trim-alpha smoothing for the DLC laws (thesis §4.4.1).
+
+The DLC laws control Δα = α − α_trim, where α_trim comes from the
+conventional law running in parallel. The thesis smooths α_trim with a
+moving average over the last 2000 samples (16.66 s at 120 Hz) so that rapid
+changes of α_trim under large stick inputs do not disturb the attitude.
+
+:class:`MovingAverage` is that filter: a ring buffer with a running sum, O(1)
+per sample. The running sum is recomputed exactly (``math.fsum`` over the
+buffer) once every ``window`` updates, so rounding errors cannot accumulate
+while the amortised cost stays O(1).
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+#: the thesis' window: 2000 samples = 16.66 s at 120 Hz (§4.4.1)
+DEFAULT_WINDOW = 2000
+
+
+class MovingAverage:
+    """Moving average over the last ``window`` samples, O(1) per update.
+
+    Parameters
+    ----------
+    window : int
+        Number of samples averaged (≥ 1). Default 2000 (thesis §4.4.1).
+
+    Notes
+    -----
+    :meth:`reset` fills the whole window with one value (the filter starts in
+    steady state at the trim). Calling :meth:`update` before :meth:`reset`
+    resets with the first sample. A non-finite sample is not stored: the
+    filter holds its value and counts it in :attr:`invalid_count`.
+
+    Examples
+    --------
+    >>> avg = MovingAverage(window=4)
+    >>> avg.reset(0.0)
+    >>> avg.update(4.0)
+    1.0
+    """
+
+    def __init__(self, window: int = DEFAULT_WINDOW):
+        if isinstance(window, bool) or not isinstance(window, (int, np.integer)) or window < 1:
+            raise ValueError(f"window must be an integer >= 1 (samples), got {window!r}")
+        self.window = int(window)
+        self._buf = np.zeros(self.window)
+        self._sum = 0.0
+        self._i = 0
+        self._since_resum = 0
+        self._ready = False
+        self.invalid_count = 0
+
+    @property
+    def value(self) -> float:
+        """Current average (NaN before the first sample)."""
+        return self._sum / self.window if self._ready else float("nan")
+
+    def reset(self, x: float) -> None:
+        """Fill the window with ``x`` (must be finite)."""
+        x = float(x)
+        if not math.isfinite(x):
+            raise ValueError(f"x must be finite to reset the moving average, got {x}")
+        self._buf.fill(x)
+        self._sum = x * self.window
+        self._i = 0
+        self._since_resum = 0
+        self._ready = True
+
+    def update(self, x: float) -> float:
+        """Push one sample and return the average of the last ``window`` samples."""
+        x = float(x)
+        if not math.isfinite(x):
+            self.invalid_count += 1
+            return self.value
+        if not self._ready:
+            self.reset(x)
+            return self.value
+        self._sum += x - self._buf[self._i]
+        self._buf[self._i] = x
+        self._i += 1
+        if self._i == self.window:
+            self._i = 0
+        self._since_resum += 1
+        if self._since_resum >= self.window:  # guard against float drift, amortised O(1)
+            self._sum = math.fsum(self._buf)
+            self._since_resum = 0
+        return self._sum / self.window

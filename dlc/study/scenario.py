@@ -1,0 +1,367 @@
+"""Scenario files: TOML (``tomllib``) → documented, validated, frozen dataclasses.
+
+A scenario file has these tables (every key optional unless said so; the
+defaults are the dataclass defaults below)::
+
+    [scenario]      name, kind ("landing" | "steady" | "wind_step"), description,
+                    duration_s, laws, seeds
+    [initial]       altitude_m, speed_mps, gamma_deg, mass_case, gear_down
+    [runway]        elevation_m, heading_deg, length_m, width_m, aim_point_m,
+                    glide_slope_deg, start_distance_m, start_offset_m
+    [turbulence]    level, windspeed_20ft_mps, severity
+    [wind]          speed_mps, from_deg, crosswind_mps, vertical_mps, step_time_s
+    [gust]          amplitude_mps, axis, start_s, ramp_s, hold_s
+    [pilot]         any field of :class:`dlc.study.pilot_model.PilotConfig`
+    [measure]       start_s (start of the γ statistics window, steady/wind_step)
+
+Unknown tables or keys and out-of-range values raise :class:`ValueError`
+naming the key path (``runway.width_m``) and the allowed range or choices.
+
+A run is a pure function of (scenario, law, seed); :func:`scenario_hash`
+identifies the scenario content (not its file name) for resumable studies.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import hashlib
+import json
+import math
+import tomllib
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any
+
+from dlc.study.pilot_model import PilotConfig
+
+#: law names a scenario may list
+KNOWN_LAWS = ("lq", "mpc", "conventional")
+#: scenario kinds: a landing approach, steady flight in turbulence (Table 5.4),
+#: a steady-wind step (figs. 5.4/5.5)
+KINDS = ("landing", "steady", "wind_step")
+TURBULENCE_LEVELS = ("none", "very_light", "light", "moderate", "custom")
+GUST_AXES = ("none", "north", "east", "down", "along", "across")
+
+
+def _rng(lo: float, hi: float) -> dict:
+    return {"range": (lo, hi)}
+
+
+def _choices(*c: str) -> dict:
+    return {"choices": c}
+
+
+@dataclass(frozen=True)
+class InitialSection:
+    """Initial (trimmed) flight condition.
+
+    Attributes
+    ----------
+    altitude_m : pressure altitude at the start [m], 10 … 12000 (thesis 600 m)
+    speed_mps : true airspeed [m/s], 60 … 300 (thesis 95 m/s)
+    gamma_deg : trimmed flight-path angle [deg], −10 … 10 (approach −3°)
+    mass_case : "full" | "nominal" | "light"
+    gear_down : gear extended (True for landings)
+    """
+
+    altitude_m: float = field(default=600.0, metadata=_rng(10.0, 12000.0))
+    speed_mps: float = field(default=95.0, metadata=_rng(60.0, 300.0))
+    gamma_deg: float = field(default=-3.0, metadata=_rng(-10.0, 10.0))
+    mass_case: str = field(default="nominal", metadata=_choices("full", "nominal", "light"))
+    gear_down: bool = True
+
+
+@dataclass(frozen=True)
+class RunwaySection:
+    """Runway geometry (see :mod:`dlc.study.runway`).
+
+    Attributes
+    ----------
+    elevation_m : runway elevation above mean sea level [m], 0 … 3000 (thesis ≈ 50 m)
+    heading_deg : runway (approach) heading, true [deg], 0 … 360
+    length_m : runway length [m], 100 … 5000 (default 2000 m)
+    width_m : runway width [m], 5 … 100 (default 30 m; Gripen road strips ≈ 17 m)
+    aim_point_m : touchdown aim point past the threshold [m], 0 … 2000
+    glide_slope_deg : glide path angle [deg], 0.5 … 10 (3°)
+    start_distance_m : start distance before the aim point [m]; 0 = computed so
+        that the glide path from the start altitude passes through the aim point
+        (eq. (h0 − elev) / tan γ); 0 or 500 … 50000
+    start_offset_m : initial lateral offset from the centreline [m], −500 … 500
+        (positive right of the centreline looking along the runway heading)
+    """
+
+    elevation_m: float = field(default=50.0, metadata=_rng(0.0, 3000.0))
+    heading_deg: float = field(default=0.0, metadata=_rng(0.0, 360.0))
+    length_m: float = field(default=2000.0, metadata=_rng(100.0, 5000.0))
+    width_m: float = field(default=30.0, metadata=_rng(5.0, 100.0))
+    aim_point_m: float = field(default=300.0, metadata=_rng(0.0, 2000.0))
+    glide_slope_deg: float = field(default=3.0, metadata=_rng(0.5, 10.0))
+    start_distance_m: float = field(default=0.0, metadata=_rng(0.0, 50000.0))
+    start_offset_m: float = field(default=0.0, metadata=_rng(-500.0, 500.0))
+
+    def __post_init__(self) -> None:
+        if 0.0 < self.start_distance_m < 500.0:
+            raise ValueError(f"runway.start_distance_m = {self.start_distance_m}: allowed 0 (computed) or 500 … 50000")
+
+
+@dataclass(frozen=True)
+class TurbulenceSection:
+    """Milspec (Dryden) turbulence; see :mod:`dlc.study.disturbances` for the levels.
+
+    Attributes
+    ----------
+    level : "none" | "very_light" | "light" | "moderate" | "custom"
+    windspeed_20ft_mps : wind speed at 20 ft [m/s], 0 … 40 (only for level "custom")
+    severity : probability-of-exceedance index 0 … 7 (only for level "custom")
+    """
+
+    level: str = field(default="none", metadata=_choices(*TURBULENCE_LEVELS))
+    windspeed_20ft_mps: float = field(default=0.0, metadata=_rng(0.0, 40.0))
+    severity: int = field(default=0, metadata=_rng(0, 7))
+
+
+@dataclass(frozen=True)
+class WindSection:
+    """Steady wind.
+
+    Attributes
+    ----------
+    speed_mps : horizontal wind speed [m/s], 0 … 40
+    from_deg : direction the wind blows FROM, true [deg], 0 … 360 (meteorological)
+    crosswind_mps : crosswind relative to the runway heading [m/s], −30 … 30,
+        positive = from the right; added to (speed_mps, from_deg)
+    vertical_mps : vertical wind [m/s], −10 … 10, positive DOWNWARD (thesis)
+    step_time_s : time at which the steady wind is switched on (a step) [s],
+        0 … 3600; 0 = present from the start
+    """
+
+    speed_mps: float = field(default=0.0, metadata=_rng(0.0, 40.0))
+    from_deg: float = field(default=0.0, metadata=_rng(0.0, 360.0))
+    crosswind_mps: float = field(default=0.0, metadata=_rng(-30.0, 30.0))
+    vertical_mps: float = field(default=0.0, metadata=_rng(-10.0, 10.0))
+    step_time_s: float = field(default=0.0, metadata=_rng(0.0, 3600.0))
+
+
+@dataclass(frozen=True)
+class GustSection:
+    """A 1 − cos gust: ramp up over ``ramp_s``, hold, ramp down over ``ramp_s``.
+
+    Attributes
+    ----------
+    amplitude_mps : peak gust speed [m/s], −30 … 30
+    axis : "none" | "north" | "east" | "down" | "along" | "across" (runway axes,
+        "across" positive to the right)
+    start_s : gust start time [s], 0 … 3600
+    ramp_s : duration of each 1 − cos ramp [s], 0.1 … 60
+    hold_s : duration at the peak [s], 0 … 600
+    """
+
+    amplitude_mps: float = field(default=0.0, metadata=_rng(-30.0, 30.0))
+    axis: str = field(default="none", metadata=_choices(*GUST_AXES))
+    start_s: float = field(default=0.0, metadata=_rng(0.0, 3600.0))
+    ramp_s: float = field(default=1.0, metadata=_rng(0.1, 60.0))
+    hold_s: float = field(default=0.0, metadata=_rng(0.0, 600.0))
+
+
+@dataclass(frozen=True)
+class MeasureSection:
+    """Statistics window for the steady / wind-step scenarios.
+
+    Attributes
+    ----------
+    start_s : start of the window for γ mean and variance [s], 0 … 3600
+    """
+
+    start_s: float = field(default=5.0, metadata=_rng(0.0, 3600.0))
+
+
+@dataclass(frozen=True)
+class Scenario:
+    """One scenario file.
+
+    Attributes
+    ----------
+    name : identifier (file stem by default)
+    kind : "landing" | "steady" | "wind_step"
+    description : free text
+    duration_s : maximum simulated time [s], 1 … 3600 (landings stop at touchdown)
+    laws : laws to fly, subset of ("lq", "mpc", "conventional")
+    seeds : seeds (turbulence and pilot remnant), each 0 … 2**31−1
+    initial, runway, turbulence, wind, gust, pilot, measure : the sections
+    """
+
+    name: str = "scenario"
+    kind: str = field(default="landing", metadata=_choices(*KINDS))
+    description: str = ""
+    duration_s: float = field(default=200.0, metadata=_rng(1.0, 3600.0))
+    laws: tuple[str, ...] = KNOWN_LAWS
+    seeds: tuple[int, ...] = (1,)
+    initial: InitialSection = InitialSection()
+    runway: RunwaySection = RunwaySection()
+    turbulence: TurbulenceSection = TurbulenceSection()
+    wind: WindSection = WindSection()
+    gust: GustSection = GustSection()
+    pilot: PilotConfig = PilotConfig()
+    measure: MeasureSection = MeasureSection()
+
+    def __post_init__(self) -> None:
+        if not self.laws:
+            raise ValueError("scenario.laws: must list at least one of " + ", ".join(KNOWN_LAWS))
+        for law in self.laws:
+            if law not in KNOWN_LAWS:
+                raise ValueError(f"scenario.laws: unknown law {law!r}; allowed {', '.join(KNOWN_LAWS)}")
+        if not self.seeds:
+            raise ValueError("scenario.seeds: must list at least one seed")
+        for s in self.seeds:
+            if isinstance(s, bool) or not isinstance(s, int) or not 0 <= s <= 2**31 - 1:
+                raise ValueError(f"scenario.seeds: seed {s!r} out of range; allowed integers 0 … 2147483647")
+
+    def replace(self, **changes: Any) -> "Scenario":
+        """A copy with top-level fields replaced (sections as dataclasses)."""
+        return dataclasses.replace(self, **changes)
+
+
+#: TOML table name → (Scenario attribute, dataclass)
+SECTIONS = {
+    "initial": InitialSection,
+    "runway": RunwaySection,
+    "turbulence": TurbulenceSection,
+    "wind": WindSection,
+    "gust": GustSection,
+    "pilot": PilotConfig,
+    "measure": MeasureSection,
+}
+
+
+def _check_value(path: str, f: dataclasses.Field, value: Any) -> Any:
+    """Type- and range-check one TOML value against a dataclass field."""
+    default = f.default
+    meta = f.metadata
+    if isinstance(default, bool):
+        if not isinstance(value, bool):
+            raise ValueError(f"{path}: expected true/false, got {value!r}")
+        return value
+    if isinstance(default, int) and not isinstance(default, bool):
+        if isinstance(value, bool) or not isinstance(value, int):
+            raise ValueError(f"{path}: expected an integer, got {value!r}")
+    elif isinstance(default, float):
+        if isinstance(value, bool) or not isinstance(value, (int, float)):
+            raise ValueError(f"{path}: expected a number, got {value!r}")
+        value = float(value)
+        if not math.isfinite(value):
+            raise ValueError(f"{path}: must be finite, got {value!r}")
+    elif isinstance(default, str):
+        if not isinstance(value, str):
+            raise ValueError(f"{path}: expected a string, got {value!r}")
+    if "range" in meta:
+        lo, hi = meta["range"]
+        if not lo <= value <= hi:
+            raise ValueError(f"{path} = {value!r} out of range; allowed {lo} … {hi}")
+    if "choices" in meta and value not in meta["choices"]:
+        raise ValueError(f"{path} = {value!r} not allowed; choices: {', '.join(meta['choices'])}")
+    return value
+
+
+def build_section(cls: type, table: Any, path: str):
+    """Build the dataclass ``cls`` from a TOML table, rejecting unknown keys.
+
+    Raises
+    ------
+    ValueError
+        Unknown key, wrong type or out-of-range value; the message names the
+        key path (``path.key``) and the allowed range or choices.
+    """
+    if not isinstance(table, dict):
+        raise ValueError(f"{path}: expected a table, got {table!r}")
+    fields = {f.name: f for f in dataclasses.fields(cls)}
+    unknown = sorted(set(table) - set(fields))
+    if unknown:
+        raise ValueError(f"{path}: unknown key(s) {', '.join(unknown)}; allowed keys: {', '.join(fields)}")
+    kwargs = {k: _check_value(f"{path}.{k}", fields[k], v) for k, v in table.items()}
+    try:
+        return cls(**kwargs)
+    except ValueError as exc:
+        msg = str(exc)
+        raise ValueError(msg if msg.startswith(path) else f"{path}: {msg}") from None
+
+
+def scenario_from_dict(data: dict, name: str = "scenario") -> Scenario:
+    """Build a :class:`Scenario` from parsed TOML (see the module docstring)."""
+    if not isinstance(data, dict):
+        raise ValueError("scenario file: expected tables at the top level")
+    unknown = sorted(set(data) - set(SECTIONS) - {"scenario"})
+    if unknown:
+        raise ValueError(
+            f"unknown table(s) {', '.join(unknown)}; allowed tables: scenario, {', '.join(SECTIONS)}"
+        )
+    top = dict(data.get("scenario", {}))
+    if not isinstance(data.get("scenario", {}), dict):
+        raise ValueError("scenario: expected a table")
+    top_fields = {f.name: f for f in dataclasses.fields(Scenario) if f.name not in SECTIONS}
+    bad = sorted(set(top) - set(top_fields))
+    if bad:
+        raise ValueError(f"scenario: unknown key(s) {', '.join(bad)}; allowed keys: {', '.join(top_fields)}")
+    kwargs: dict[str, Any] = {"name": name}
+    for k, v in top.items():
+        if k == "laws":
+            if not isinstance(v, list) or not all(isinstance(x, str) for x in v):
+                raise ValueError(f"scenario.laws: expected a list of names from {', '.join(KNOWN_LAWS)}")
+            kwargs[k] = tuple(v)
+        elif k == "seeds":
+            if not isinstance(v, list):
+                raise ValueError("scenario.seeds: expected a list of integers 0 … 2147483647")
+            kwargs[k] = tuple(v)
+        else:
+            kwargs[k] = _check_value(f"scenario.{k}", top_fields[k], v)
+    for sec, cls in SECTIONS.items():
+        if sec in data:
+            kwargs[sec] = build_section(cls, data[sec], sec)
+    try:
+        return Scenario(**kwargs)
+    except ValueError as exc:
+        msg = str(exc)
+        raise ValueError(msg if msg.startswith("scenario") else f"scenario: {msg}") from None
+
+
+def load_scenario(path: str | Path) -> Scenario:
+    """Load and validate a scenario file; a bare name is looked up in ``scripts/``.
+
+    Raises
+    ------
+    ValueError
+        Invalid content (message names the file and the key path).
+    FileNotFoundError
+        No such file.
+    """
+    p = Path(path)
+    if not p.exists() and not p.suffix:
+        from dlc.paths import scripts_dir
+
+        p = scripts_dir() / f"{p.name}.toml"
+    with open(p, "rb") as fh:
+        try:
+            data = tomllib.load(fh)
+        except tomllib.TOMLDecodeError as exc:
+            raise ValueError(f"{p}: not valid TOML: {exc}") from None
+    try:
+        return scenario_from_dict(data, name=p.stem)
+    except ValueError as exc:
+        raise ValueError(f"{p.name}: {exc}") from None
+
+
+def scenario_to_dict(sc: Scenario) -> dict:
+    """Plain-data form (JSON-serialisable) of a scenario."""
+    return dataclasses.asdict(sc)
+
+
+def scenario_hash(sc: Scenario) -> str:
+    """Short content hash (12 hex digits) of everything that affects a run.
+
+    ``name``, ``description``, ``laws`` and ``seeds`` are excluded: the run
+    key combines this hash with the law and the seed.
+    """
+    d = scenario_to_dict(sc)
+    for k in ("name", "description", "laws", "seeds"):
+        d.pop(k)
+    blob = json.dumps(d, sort_keys=True, separators=(",", ":")).encode()
+    return hashlib.sha256(blob).hexdigest()[:12]
