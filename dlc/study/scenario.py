@@ -119,6 +119,13 @@ class TurbulenceSection:
     windspeed_20ft_mps: float = field(default=0.0, metadata=_rng(0.0, 40.0))
     severity: int = field(default=0, metadata=_rng(0, 7))
 
+    def __post_init__(self) -> None:
+        if self.level != "custom" and (self.windspeed_20ft_mps != 0.0 or self.severity != 0):
+            raise ValueError(
+                f"turbulence: windspeed_20ft_mps/severity are only allowed with level = \"custom\" "
+                f"(level {self.level!r} defines its own; see dlc.study.disturbances.TURBULENCE_LEVELS)"
+            )
+
 
 @dataclass(frozen=True)
 class WindSection:

@@ -1,0 +1,239 @@
+"""A simple, seeded pilot model for headless approaches (thesis §5.2.2 stand-in).
+
+The thesis' landing study was flown by a test pilot. For many repeatable
+runs we replace him with a deliberately simple model; **the same model and
+the same parameters fly every law**. Only the last stage differs, because
+the laws offer different stick meanings:
+
+* **DLC laws (delta mode, §4.3.1)**: the stick position *is* the Δγ demand,
+  so the pilot puts the stick where the desired Δγ is (inverse of the
+  delta-mode map of :mod:`dlc.pilot.stick`) and releases it when satisfied.
+* **conventional law**: the stick commands pitch rate, so the pilot has to
+  close the γ loop himself: stick = k_γ (γ_cmd − γ) − k_q q.
+
+Outer loop (both laws) — the aim-point picture
+----------------------------------------------
+The pilot perceives the angle under which he sees the aim point below the
+horizon, compared with the glide-path angle::
+
+    ε = atan(h / max(d, d_min)) − γ_gs        [deg], positive = above the path
+    ε_db = sign(ε) · max(|ε| − dead band, 0)  (no correction inside the dead band)
+    γ_cmd = −γ_gs − K · ε_db,  |γ_cmd + γ_gs| ≤ Δγ_max
+
+with h the height above the runway, d the distance to the aim point. Seen as
+a height error this is a gain K/d that rises as the runway gets closer, as a
+pilot's precision does; ``min_range_m`` bounds it (and handles d ≤ 0, past the
+aim point). What the pilot sees is delayed by ``delay_s`` (reaction time).
+
+Neuromuscular lag and remnant
+-----------------------------
+The stick demand passes a first-order lag ``neuromuscular_lag_s`` (120 Hz
+discrete, ``y += a (x − y)``, a = dt/τ). The remnant is white Gaussian noise
+added before the lag, scaled so that the *stick* remnant has standard
+deviation ``remnant_sd`` (input sd = remnant_sd·√((2 − a)/a)).
+
+Lateral loop (both laws) — the centreline
+-----------------------------------------
+track_cmd = runway heading − clip(k_y · across, ±max intercept);
+φ_cmd = clip(k_ψ · (track_cmd − track), ±max bank);
+roll stick = clip(k_φ (φ_cmd − φ) − k_p p, ±1). Pedals stay neutral (no
+de-crab at touchdown: the aircraft lands crabbed into the crosswind).
+
+Flare
+-----
+**No flare.** As in the thesis' landing test (hold γ = −3° down to the
+marked point) the pilot flies the glide path into the ground; the touchdown
+point then measures path-tracking precision directly, and the sink rate at
+touchdown is about V·sin 3° ≈ 5 m/s (a carrier-style no-flare landing).
+
+Seeds
+-----
+The remnant generator is ``numpy.random.default_rng(SeedSequence([seed,
+remnant_stream]))``: the run seed fixes both the turbulence (JSBSim) and the
+remnant, and ``remnant_stream`` keeps the two streams independent.
+"""
+
+from __future__ import annotations
+
+import math
+from collections import deque
+from dataclasses import dataclass, field, fields
+
+import numpy as np
+
+from dlc.laws.base import Measurement, PilotInput
+from dlc.pilot.stick import StickConfig
+
+#: kinds of stick interface the pilot adapts to
+LAW_KINDS = ("dlc", "conventional")
+
+BASE_RATE_HZ = 120.0
+
+
+def _rng(lo: float, hi: float) -> dict:
+    return {"range": (lo, hi)}
+
+
+@dataclass(frozen=True)
+class PilotConfig:
+    """Pilot-model parameters (the TOML table ``[pilot]``; ranges are enforced).
+
+    Attributes
+    ----------
+    delay_s : reaction delay on everything the pilot perceives [s], 0 … 1.5 (0.3)
+    gain : glide-path gain K, Δγ demand per degree of aim-point angle error
+        [deg/deg], 0 … 10 (1.0)
+    min_range_m : floor of the aim-point distance in the angle error [m], 50 … 5000 (500)
+    dead_band_deg : angle error the pilot ignores [deg], 0 … 1 (0.03, ≈ 0.5 m at 1 km)
+    max_delta_gamma_deg : largest Δγ the pilot demands [deg], 0.1 … 3.5 (3, full delta-mode stick)
+    remnant_sd : standard deviation of the stick remnant [stick units], 0 … 0.3 (0.01)
+    neuromuscular_lag_s : first-order stick lag [s], 0.01 … 1 (0.1)
+    conv_gamma_gain_per_deg : conventional law: stick per degree of γ error [1/deg], 0 … 2 (0.1)
+    conv_q_gain_per_dps : conventional law: stick per deg/s of pitch rate (damping) [s/deg], 0 … 2 (0.05)
+    lat_track_gain_deg_per_m : track correction per metre off the centreline [deg/m], 0 … 5 (0.15)
+    lat_max_intercept_deg : largest centreline intercept angle [deg], 0 … 45 (8)
+    lat_bank_gain : bank demand per degree of track error [deg/deg], 0 … 10 (2)
+    lat_max_bank_deg : largest bank demand [deg], 0 … 60 (15)
+    lat_roll_gain_per_deg : roll stick per degree of bank error [1/deg], 0 … 1 (0.03)
+    lat_p_gain_per_dps : roll stick per deg/s of roll rate (damping) [s/deg], 0 … 1 (0.005)
+    remnant_stream : stream index mixed with the run seed for the remnant, 0 … 2**31−1 (1)
+    """
+
+    delay_s: float = field(default=0.3, metadata=_rng(0.0, 1.5))
+    gain: float = field(default=1.0, metadata=_rng(0.0, 10.0))
+    min_range_m: float = field(default=500.0, metadata=_rng(50.0, 5000.0))
+    dead_band_deg: float = field(default=0.03, metadata=_rng(0.0, 1.0))
+    max_delta_gamma_deg: float = field(default=3.0, metadata=_rng(0.1, 3.5))
+    remnant_sd: float = field(default=0.01, metadata=_rng(0.0, 0.3))
+    neuromuscular_lag_s: float = field(default=0.1, metadata=_rng(0.01, 1.0))
+    conv_gamma_gain_per_deg: float = field(default=0.1, metadata=_rng(0.0, 2.0))
+    conv_q_gain_per_dps: float = field(default=0.05, metadata=_rng(0.0, 2.0))
+    lat_track_gain_deg_per_m: float = field(default=0.15, metadata=_rng(0.0, 5.0))
+    lat_max_intercept_deg: float = field(default=8.0, metadata=_rng(0.0, 45.0))
+    lat_bank_gain: float = field(default=2.0, metadata=_rng(0.0, 10.0))
+    lat_max_bank_deg: float = field(default=15.0, metadata=_rng(0.0, 60.0))
+    lat_roll_gain_per_deg: float = field(default=0.03, metadata=_rng(0.0, 1.0))
+    lat_p_gain_per_dps: float = field(default=0.005, metadata=_rng(0.0, 1.0))
+    remnant_stream: int = field(default=1, metadata=_rng(0, 2**31 - 1))
+
+    def __post_init__(self) -> None:
+        for f in fields(self):
+            v = getattr(self, f.name)
+            lo, hi = f.metadata["range"]
+            if isinstance(f.default, int):
+                ok = isinstance(v, int) and not isinstance(v, bool)
+            else:
+                ok = isinstance(v, (int, float)) and not isinstance(v, bool) and math.isfinite(v)
+            if not ok or not lo <= v <= hi:
+                raise ValueError(f"pilot.{f.name} = {v!r} out of range; allowed {lo} … {hi}")
+
+
+def _wrap_deg(a: float) -> float:
+    return (a + 180.0) % 360.0 - 180.0
+
+
+def _clip(x: float, lim: float) -> float:
+    return max(-lim, min(lim, x))
+
+
+class PilotModel:
+    """Callable pilot: ``pilot(meas) -> PilotInput``, called once per 120 Hz step.
+
+    Parameters
+    ----------
+    config : PilotConfig
+    geometry : dlc.study.runway.RunwayGeometry
+    law_kind : "dlc" (delta-mode stick = Δγ demand) or "conventional" (stick = pitch-rate demand)
+    seed : run seed (0 … 2**31−1)
+    gamma_base_rad : the γ the DLC law's delta mapping is based on (the trimmed γ) [rad]
+    throttle_lever : lever position held throughout [0, 1] (the auto-throttle normally flies)
+    stick_config : the delta-mode map the DLC laws use (default :class:`StickConfig`)
+    dt_s : call interval [s] (1/120)
+
+    Attributes
+    ----------
+    gamma_cmd_deg : the last γ demand [deg]
+    angle_error_deg : the last perceived (delayed) aim-point angle error [deg]
+    """
+
+    def __init__(self, config: PilotConfig, geometry, law_kind: str, seed: int,
+                 gamma_base_rad: float | None = None, throttle_lever: float = 0.0,
+                 stick_config: StickConfig | None = None, dt_s: float = 1.0 / BASE_RATE_HZ):
+        if not isinstance(config, PilotConfig):
+            raise ValueError(f"config must be a PilotConfig, got {type(config).__name__}")
+        if law_kind not in LAW_KINDS:
+            raise ValueError(f"law_kind must be one of {LAW_KINDS}, got {law_kind!r}")
+        if isinstance(seed, bool) or not isinstance(seed, (int, np.integer)) or not 0 <= seed <= 2**31 - 1:
+            raise ValueError(f"seed must be an integer 0 … 2147483647, got {seed!r}")
+        if not (0.0 <= throttle_lever <= 1.0):
+            raise ValueError(f"throttle_lever must be in [0, 1], got {throttle_lever!r}")
+        if not (dt_s > 0 and math.isfinite(dt_s)):
+            raise ValueError(f"dt_s must be a positive time step [s], got {dt_s!r}")
+        self.config = config
+        self.geometry = geometry
+        self.law_kind = law_kind
+        self.seed = int(seed)
+        self.stick_config = stick_config or StickConfig(mode="delta")
+        self.gamma_base_deg = (-geometry.glide_slope_deg if gamma_base_rad is None
+                               else math.degrees(gamma_base_rad))
+        self.throttle_lever = float(throttle_lever)
+        self.dt_s = float(dt_s)
+        n_delay = int(round(config.delay_s / self.dt_s))
+        self._buf: deque = deque(maxlen=n_delay + 1)
+        self._rng = np.random.default_rng(np.random.SeedSequence([self.seed, config.remnant_stream]))
+        a = min(self.dt_s / config.neuromuscular_lag_s, 1.0)
+        self._a = a
+        self._noise_in_sd = config.remnant_sd * math.sqrt((2.0 - a) / a) if config.remnant_sd > 0 else 0.0
+        self._pitch = 0.0
+        self._roll = 0.0
+        self.gamma_cmd_deg = -geometry.glide_slope_deg
+        self.angle_error_deg = 0.0
+
+    # ----------------------------------------------------------------- perception
+    def perceive(self, meas: Measurement) -> tuple[float, float, float, float, float, float, float]:
+        """What the pilot sees now (before the delay): angle error [deg], γ [deg],
+        q [deg/s], across [m], track [deg], φ [deg], p [deg/s]."""
+        g = self.geometry
+        along, across = g.to_runway(meas.north_m, meas.east_m)
+        h = float(g.height_m(meas.altitude_m))
+        d = max(-along, self.config.min_range_m)
+        eps = math.degrees(math.atan2(h, d)) - g.glide_slope_deg
+        return (eps, math.degrees(meas.gamma_rad), math.degrees(meas.q_radps), across,
+                math.degrees(meas.track_rad), math.degrees(meas.phi_rad), math.degrees(meas.p_radps))
+
+    def delta_to_stick(self, delta_gamma_deg: float) -> float:
+        """Inverse of the delta-mode map (soft-stop range only): Δγ [deg] → stick."""
+        c = self.stick_config
+        if delta_gamma_deg >= 0.0:
+            return min(delta_gamma_deg / c.delta_aft_deg, 1.0)
+        return max(delta_gamma_deg / -c.delta_forward_deg, -1.0)
+
+    def __call__(self, meas: Measurement) -> PilotInput:
+        cfg = self.config
+        self._buf.append(self.perceive(meas))
+        eps, gamma_deg, q_dps, across, track_deg, phi_deg, p_dps = self._buf[0]  # delayed picture
+        self.angle_error_deg = eps
+        e = math.copysign(max(abs(eps) - cfg.dead_band_deg, 0.0), eps)
+        dgam = _clip(-cfg.gain * e, cfg.max_delta_gamma_deg)
+        gs = -self.geometry.glide_slope_deg
+        self.gamma_cmd_deg = gs + dgam
+        if self.law_kind == "dlc":
+            demand = self.delta_to_stick(self.gamma_cmd_deg - self.gamma_base_deg)
+        else:
+            demand = cfg.conv_gamma_gain_per_deg * (self.gamma_cmd_deg - gamma_deg) - cfg.conv_q_gain_per_dps * q_dps
+        if self._noise_in_sd:
+            demand += self._noise_in_sd * self._rng.standard_normal()
+        self._pitch += self._a * (demand - self._pitch)
+        pitch = min(max(self._pitch, -1.0), 1.0)
+
+        trk_cmd = self.geometry.heading_deg - _clip(cfg.lat_track_gain_deg_per_m * across, cfg.lat_max_intercept_deg)
+        phi_cmd = _clip(cfg.lat_bank_gain * _wrap_deg(trk_cmd - track_deg), cfg.lat_max_bank_deg)
+        roll_demand = cfg.lat_roll_gain_per_deg * (phi_cmd - phi_deg) - cfg.lat_p_gain_per_dps * p_dps
+        self._roll += self._a * (roll_demand - self._roll)
+        roll = min(max(self._roll, -1.0), 1.0)
+        return PilotInput(pitch_stick=pitch, roll_stick=roll, pedal=0.0, throttle_lever=self.throttle_lever)
+
+
+def law_kind(law_name: str) -> str:
+    """The stick interface a registered law offers: "conventional" or "dlc"."""
+    return "conventional" if law_name == "conventional" else "dlc"
