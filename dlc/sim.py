@@ -1,0 +1,710 @@
+"""The simulation loop: Python laws flying the JSBSim aircraft at 120 Hz.
+
+:class:`Simulator` is the only owner of the ``jsbsim.FGFDMExec``. One base
+step (:meth:`Simulator.step`) is
+
+1. read the state into a :class:`~dlc.laws.base.Measurement`;
+2. evaluate the pilot (a fixed :class:`~dlc.laws.base.PilotInput` or a
+   callable ``pilot(meas) -> PilotInput``);
+3. update every law that is due (a law with ``rate_hz = 30`` is updated on
+   every 4th base step, the first time on the first step after
+   :meth:`Simulator.set_laws`) and hold its output until its next update;
+   check every commanded value is finite (else :class:`CommandError`, before
+   anything is written), merge the held outputs in list order with
+   :meth:`Commands.merged`;
+4. engage the external-law interface of ``docs/interface.md`` for the
+   channels that are commanded (pitch: canard/elevator; lateral:
+   aileron/rudder; throttle) and write the commands in degrees; write the
+   pilot inceptors (they feed the conventional law, which runs in parallel);
+5. ``fdm.run()`` (one JSBSim step of 1/120 s).
+
+With no laws (``set_laws([])``, the default) the external interface is
+disengaged and the conventional JSBSim FCS flies from the pilot inceptors.
+
+Throttle: unless a law commands the throttle, or :meth:`Simulator.set_pilot`
+was called with ``use_throttle=True``, the throttle lever is held at the
+value of the last trim (so a pilot that only moves the stick does not cut
+the engine).
+
+Sign conventions at the pilot boundary: ``PilotInput.pitch_stick`` +1 is
+full *aft* (pull); the JSBSim inceptor ``fcs/elevator-cmd-norm`` +1 is full
+*forward* (push). The simulator writes ``-pitch_stick`` clipped to [-1, 1].
+
+Recording: :meth:`Simulator.run` returns a :class:`Record` with one row per
+base step: the measurement *before* the step, the pilot input and the
+merged commands applied in that step (NaN where nothing is commanded), and
+the laws' latest telemetry (held between updates; NaN before the first).
+"""
+
+from __future__ import annotations
+
+import csv
+import math
+import os
+import tempfile
+from dataclasses import dataclass, fields
+from pathlib import Path
+from typing import Callable, Iterable, Sequence
+
+import numpy as np
+
+from dlc import paths
+from dlc import properties as P
+from dlc.laws.base import Commands, Measurement, PilotInput
+
+#: base rate of the loop [Hz] and step [s]
+BASE_RATE_HZ = 120
+DT_S = 1.0 / BASE_RATE_HZ
+
+MASS_CASES = ("full", "nominal", "light")
+
+_DEG = math.pi / 180.0
+_RAD2DEG = 180.0 / math.pi
+_FT = P.FT_TO_M
+
+#: Measurement field names in order
+MEAS_FIELDS: tuple[str, ...] = tuple(f.name for f in fields(Measurement))
+PILOT_FIELDS: tuple[str, ...] = tuple(f.name for f in fields(PilotInput))
+CMD_FIELDS: tuple[str, ...] = tuple(f.name for f in fields(Commands))
+#: record column names of the pilot input and the commands
+PILOT_COLUMNS: tuple[str, ...] = tuple(f"pilot_{n}" for n in PILOT_FIELDS)
+CMD_COLUMNS: tuple[str, ...] = tuple(f"cmd_{n}" for n in CMD_FIELDS)
+
+#: units of the columns whose names do not end in a unit suffix
+_UNITLESS = {"mach": "-", "weight_on_wheels": "0/1"}
+_UNIT_SUFFIXES = ("_s", "_rad", "_radps", "_mps", "_m", "_pa", "_g", "_norm", "_deg", "_dps", "_n", "_kg", "_hz", "_radps2")
+
+
+class CommandError(RuntimeError):
+    """A law returned a non-finite command; it never reaches a surface."""
+
+
+class SimulationError(RuntimeError):
+    """The JSBSim state became invalid (non-finite) during a run."""
+
+
+def _check_range(name: str, value, lo: float, hi: float) -> None:
+    try:
+        v = float(value)
+    except (TypeError, ValueError):
+        raise ValueError(f"{name} must be a number in [{lo}, {hi}], got {value!r}") from None
+    if not (math.isfinite(v) and lo <= v <= hi):
+        raise ValueError(f"{name} = {value!r} is outside the allowed range [{lo}, {hi}]")
+
+
+@dataclass(frozen=True)
+class InitialConditions:
+    """An initial flight condition (wings level, no sideslip, no wind).
+
+    Attributes
+    ----------
+    altitude_m : altitude above mean sea level [m], 0 … 12000 and at least
+        ``runway_elevation_m``
+    speed_mps : true airspeed [m/s], 60 … 300
+    gamma_deg : flight-path angle [deg], −15 … 15
+    heading_deg : true heading [deg], 0 … 360
+    gear_down : landing gear extended
+    mass_case : ``"full"`` (100 % fuel, 10000 kg), ``"nominal"`` (60 %,
+        9100 kg) or ``"light"`` (30 %, 8400 kg), BUILDUP.md §7
+    runway_elevation_m : terrain (runway) elevation above mean sea level [m],
+        0 … 3000
+    latitude_deg : initial geodetic latitude [deg], −80 … 80
+    longitude_deg : initial longitude [deg], −180 … 180
+    """
+
+    altitude_m: float = 600.0
+    speed_mps: float = 95.0
+    gamma_deg: float = 0.0
+    heading_deg: float = 0.0
+    gear_down: bool = False
+    mass_case: str = "nominal"
+    runway_elevation_m: float = 0.0
+    latitude_deg: float = 0.0
+    longitude_deg: float = 0.0
+
+    def __post_init__(self):
+        _check_range("InitialConditions.altitude_m", self.altitude_m, 0.0, 12000.0)
+        _check_range("InitialConditions.speed_mps", self.speed_mps, 60.0, 300.0)
+        _check_range("InitialConditions.gamma_deg", self.gamma_deg, -15.0, 15.0)
+        _check_range("InitialConditions.heading_deg", self.heading_deg, 0.0, 360.0)
+        _check_range("InitialConditions.runway_elevation_m", self.runway_elevation_m, 0.0, 3000.0)
+        _check_range("InitialConditions.latitude_deg", self.latitude_deg, -80.0, 80.0)
+        _check_range("InitialConditions.longitude_deg", self.longitude_deg, -180.0, 180.0)
+        if not isinstance(self.gear_down, (bool, np.bool_)):
+            raise ValueError(f"InitialConditions.gear_down must be True or False, got {self.gear_down!r}")
+        if self.mass_case not in MASS_CASES:
+            raise ValueError(f"InitialConditions.mass_case must be one of {MASS_CASES}, got {self.mass_case!r}")
+        if self.altitude_m < self.runway_elevation_m:
+            raise ValueError(
+                f"InitialConditions.altitude_m = {self.altitude_m} is below runway_elevation_m = "
+                f"{self.runway_elevation_m}: the allowed range is [runway_elevation_m, 12000]"
+            )
+
+
+def column_unit(name: str) -> str:
+    """The unit of a record column, from its name suffix (``"-"`` if none)."""
+    if name in _UNITLESS:
+        return _UNITLESS[name]
+    base = name[4:] if name.startswith("cmd_") else name
+    if name.startswith("pilot_"):
+        return "norm"
+    for suf in sorted(_UNIT_SUFFIXES, key=len, reverse=True):
+        if base.endswith(suf):
+            return suf[1:]
+    return "-"
+
+
+class Record:
+    """Time histories of a run: ``rec["alpha_rad"]`` is a NumPy array.
+
+    Columns: ``t_s`` and every other :class:`Measurement` field, the pilot
+    input ``pilot_pitch_stick`` … ``pilot_throttle_lever``, the merged
+    commands ``cmd_canard_rad`` … ``cmd_throttle_norm`` (NaN = not
+    commanded), and the laws' telemetry under their own keys (a key that
+    clashes with another column is stored as ``"<law name>.<key>"``).
+    """
+
+    def __init__(self, columns: dict[str, np.ndarray]):
+        n = {len(v) for v in columns.values()}
+        if len(n) > 1:
+            raise ValueError(f"record columns must have equal length, got lengths {sorted(n)}")
+        self._cols = {k: np.asarray(v) for k, v in columns.items()}
+
+    def __getitem__(self, name: str) -> np.ndarray:
+        try:
+            return self._cols[name]
+        except KeyError:
+            raise KeyError(f"no record column {name!r}; columns: {', '.join(self._cols)}") from None
+
+    def __contains__(self, name: str) -> bool:
+        return name in self._cols
+
+    def __len__(self) -> int:
+        return len(self._cols["t_s"]) if "t_s" in self._cols else 0
+
+    def keys(self) -> list[str]:
+        return list(self._cols)
+
+    def as_dict(self) -> dict[str, np.ndarray]:
+        return dict(self._cols)
+
+    def header(self) -> list[str]:
+        """CSV header names: the column name when it ends in a unit suffix,
+        else ``"name [unit]"``."""
+        out = []
+        for k in self._cols:
+            u = column_unit(k)
+            out.append(k if (k.endswith("_" + u) and u != "-") else f"{k} [{u}]")
+        return out
+
+    def to_csv(self, path) -> Path:
+        """Write every column as CSV (one row per sample, header with units)."""
+        path = Path(path)
+        path.parent.mkdir(parents=True, exist_ok=True)
+        data = np.column_stack([np.asarray(v, dtype=float) for v in self._cols.values()]) if self._cols else np.zeros((0, 0))
+        with open(path, "w", newline="") as fh:
+            w = csv.writer(fh)
+            w.writerow(self.header())
+            for row in data:
+                w.writerow([repr(float(x)) if math.isfinite(x) else "nan" for x in row])
+        return path
+
+    @staticmethod
+    def concatenate(records: Sequence["Record"]) -> "Record":
+        """Join records of consecutive runs (columns present in all of them)."""
+        keys = [k for k in records[0].keys() if all(k in r for r in records)]
+        return Record({k: np.concatenate([r[k] for r in records]) for k in keys})
+
+
+_CMD_ATTRS = ("canard_rad", "elevator_rad", "aileron_rad", "rudder_rad", "throttle_norm")
+
+
+class Simulator:
+    """The ADMIRE aircraft in JSBSim with Python laws in the loop.
+
+    Parameters
+    ----------
+    root : folder holding ``aircraft/admire`` (default :func:`dlc.paths.jsbsim_root`)
+    flightgear_port : if given (1024 … 65535), JSBSim's FlightGear native
+        output is sent over UDP to ``localhost:<port>`` at
+        ``flightgear_rate_hz``
+    flightgear_rate_hz : FlightGear output rate [Hz], 1 … 120
+    check_properties : compare :data:`dlc.properties.REQUIRED` with the
+        model's property catalogue (raises
+        :class:`dlc.properties.PropertyCatalogError`)
+
+    Notes
+    -----
+    JSBSim's console output is suppressed (debug level 0, no output files).
+    """
+
+    def __init__(self, root=None, flightgear_port: int | None = None, flightgear_rate_hz: float = 30.0,
+                 check_properties: bool = True):
+        import jsbsim  # only this module imports JSBSim
+
+        if flightgear_port is not None:
+            if isinstance(flightgear_port, bool) or not isinstance(flightgear_port, (int, np.integer)) or not 1024 <= int(flightgear_port) <= 65535:
+                raise ValueError(f"flightgear_port must be an integer in [1024, 65535], got {flightgear_port!r}")
+            _check_range("flightgear_rate_hz", flightgear_rate_hz, 1.0, 120.0)
+        self.root = Path(root) if root is not None else paths.jsbsim_root()
+        self.dt_s = DT_S
+        os.environ.setdefault("JSBSIM_DEBUG", "0")
+        try:
+            jsbsim.FGJSBBase().debug_lvl = 0
+        except Exception:  # pragma: no cover - older bindings
+            pass
+        fdm = jsbsim.FGFDMExec(str(self.root), None)
+        fdm.set_debug_level(0)
+        fdm.set_dt(self.dt_s)
+        if not fdm.load_model(paths.AIRCRAFT_NAME):
+            raise RuntimeError(f"JSBSim could not load aircraft {paths.AIRCRAFT_NAME!r} from {self.root}")
+        self.fdm = fdm
+        self._fg_file = None
+        self.flightgear_port = None
+        if flightgear_port is not None:
+            self._enable_flightgear(int(flightgear_port), float(flightgear_rate_hz))
+        else:
+            fdm.disable_output()
+        self.catalog = tuple(fdm.get_property_catalog())
+        self._catalog_names = frozenset(P.parse_catalog(self.catalog))
+        if check_properties:
+            P.check_catalog(self.catalog)
+        self._pm = fdm.get_property_manager()
+        self._nodes: dict[str, object] = {}
+        self._bind_hot_path()
+
+        self.laws: list = []
+        self._periods: list[int] = []
+        self._held: list[Commands] = []
+        self._merged = Commands()
+        self._telemetry: dict[str, float] = {}
+        self._telemetry_keys: list[list[tuple[str, str]]] = []
+        self._step_index = 0
+        self._pilot: PilotInput | Callable = PilotInput()
+        self._pilot_throttle = False
+        self.throttle_hold_norm = 0.0
+        self._engaged = [None, None, None]  # pitch, lateral, throttle
+        self._lat0 = 0.0
+        self._lon0 = 0.0
+        self._m_north = 6335439.0
+        self._m_east = 6378137.0
+        self.ic: InitialConditions | None = None
+        self.trim_point = None
+
+    # ------------------------------------------------------------------ properties
+    def node(self, prop: P.Prop):
+        """The cached JSBSim property node of ``prop`` (checked against the table)."""
+        n = self._nodes.get(prop.name)
+        if n is None:
+            if not isinstance(prop, P.Prop):
+                raise TypeError(f"expected a dlc.properties.Prop, got {prop!r}")
+            if prop.name not in self._catalog_names and not self._pm.hasNode(prop.name):
+                raise P.PropertyCatalogError(f"property {prop.name!r} is not in the aircraft's property catalogue")
+            n = self._pm.get_node(prop.name)
+            if n is None:
+                raise P.PropertyCatalogError(f"property {prop.name!r} is not in the aircraft's property catalogue")
+            self._nodes[prop.name] = n
+        return n
+
+    def has(self, prop: P.Prop) -> bool:
+        """True if the loaded model has ``prop``."""
+        return prop.name in self._catalog_names or bool(self._pm.hasNode(prop.name))
+
+    def write(self, prop: P.Prop, value: float) -> None:
+        """Write a property of :mod:`dlc.properties` (must be writable; value finite)."""
+        if not isinstance(prop, P.Prop):
+            raise TypeError(f"write() takes a dlc.properties.Prop, got {prop!r}")
+        if "w" not in prop.access:
+            raise ValueError(f"property {prop.name!r} is read-only in dlc.properties (access {prop.access!r})")
+        v = float(value)
+        if not math.isfinite(v):
+            raise ValueError(f"refusing to write non-finite value {value!r} to {prop.name!r}")
+        self.node(prop).set_double_value(v)
+
+    def read(self, prop: P.Prop) -> float:
+        """Read a property of :mod:`dlc.properties`."""
+        if not isinstance(prop, P.Prop):
+            raise TypeError(f"read() takes a dlc.properties.Prop, got {prop!r}")
+        return self.node(prop).get_double_value()
+
+    def _bind_hot_path(self):
+        g = lambda p: self.node(p).get_double_value  # noqa: E731
+        s = lambda p: self.node(p).set_double_value  # noqa: E731
+        self._g = tuple(g(p) for p in (
+            P.SIM_TIME_S, P.ALPHA_RAD, P.BETA_RAD, P.Q_RADPS, P.P_RADPS, P.R_RADPS, P.THETA_RAD, P.PHI_RAD,
+            P.PSI_RAD, P.GAMMA_RAD, P.TRACK_RAD, P.VT_FPS, P.VG_FPS, P.MACH, P.QBAR_PSF, P.H_SL_M, P.H_AGL_FT,
+            P.H_DOT_FPS, P.LAT_GEOD_RAD, P.LON_RAD, P.NZ, P.CONV_ALPHA_TRIM_DEG, P.CANARD_POS_DEG,
+            P.ELEVATOR_POS_DEG, P.THROTTLE_POS, P.MAIN_GEAR_WOW[0], P.MAIN_GEAR_WOW[1],
+        ))
+        self._s_inceptors = (s(P.ELEVATOR_CMD_NORM), s(P.AILERON_CMD_NORM), s(P.RUDDER_CMD_NORM), s(P.THROTTLE_CMD_NORM))
+        self._s_ext = (s(P.EXT_CANARD_CMD_DEG), s(P.EXT_ELEVATOR_CMD_DEG), s(P.EXT_AILERON_CMD_DEG),
+                       s(P.EXT_RUDDER_CMD_DEG), s(P.EXT_THROTTLE_CMD_NORM))
+        self._s_engage = (s(P.EXT_PITCH_ENGAGE), s(P.EXT_LATERAL_ENGAGE), s(P.EXT_THROTTLE_ENGAGE))
+        self._run = self.fdm.run
+
+    def _enable_flightgear(self, port: int, rate_hz: float):
+        fd, name = tempfile.mkstemp(prefix="dlc-fg-", suffix=".xml")
+        with os.fdopen(fd, "w") as fh:
+            fh.write(f'<?xml version="1.0"?>\n<output name="127.0.0.1" type="FLIGHTGEAR" port="{port}" '
+                     f'protocol="UDP" rate="{rate_hz:g}"/>\n')
+        self._fg_file = name
+        if not self.fdm.set_output_directive(name):
+            raise RuntimeError(f"JSBSim rejected the FlightGear output directive for port {port}")
+        self.fdm.enable_output()
+        self.flightgear_port = port
+
+    def close(self):
+        """Remove temporary files (the FDM itself is freed with the object)."""
+        if self._fg_file:
+            try:
+                os.unlink(self._fg_file)
+            except OSError:
+                pass
+            self._fg_file = None
+
+    def __del__(self):
+        try:
+            self.close()
+        except Exception:
+            pass
+
+    # ------------------------------------------------------------------ initial conditions
+    def set_initial_conditions(self, ic: InitialConditions, alpha_deg: float = 0.0, run_ic: bool = True) -> None:
+        """Set ``ic`` (with the given α, θ = α + γ, wings level) and run JSBSim's IC.
+
+        Applies the mass case and gear; does not trim (see :meth:`trim`).
+        """
+        if not isinstance(ic, InitialConditions):
+            raise TypeError(f"ic must be an InitialConditions, got {type(ic).__name__}")
+        _check_range("alpha_deg", alpha_deg, -30.0, 40.0)
+        self.ic = ic
+        w = self.write
+        w(P.IC_TERRAIN_FT, ic.runway_elevation_m / _FT)
+        w(P.IC_H_SL_FT, ic.altitude_m / _FT)
+        w(P.IC_LAT_DEG, ic.latitude_deg)
+        w(P.IC_LON_DEG, ic.longitude_deg)
+        w(P.IC_PSI_DEG, ic.heading_deg)
+        w(P.IC_BETA_DEG, 0.0)
+        w(P.IC_PHI_DEG, 0.0)
+        w(P.IC_P, 0.0)
+        w(P.IC_Q, 0.0)
+        w(P.IC_R, 0.0)
+        w(P.IC_VT_FPS, ic.speed_mps / _FT)
+        w(P.IC_ALPHA_DEG, alpha_deg)
+        w(P.IC_GAMMA_DEG, ic.gamma_deg)
+        self._apply_mass_case(ic.mass_case)
+        w(P.GEAR_CMD_NORM, 1.0 if ic.gear_down else 0.0)
+        if self.has(P.GEAR_POS_RW):
+            w(P.GEAR_POS_RW, 1.0 if ic.gear_down else 0.0)
+        if run_ic:
+            self.run_ic()
+
+    def _apply_mass_case(self, case: str) -> None:
+        if self.has(P.MASS_CASE):
+            self.write(P.MASS_CASE, float(MASS_CASES.index(case)))
+
+    def run_ic(self) -> None:
+        """JSBSim ``run_ic`` and reset the flat-earth position origin."""
+        if not self.fdm.run_ic():
+            raise SimulationError("JSBSim run_ic failed")
+        self.reset_origin()
+
+    def reset_origin(self) -> None:
+        """Make the current position the origin of ``north_m``/``east_m``."""
+        lat = self._g[18]()
+        self._lat0 = lat
+        self._lon0 = self._g[19]()
+        a, e2 = 6378137.0, 6.69437999014e-3
+        s2 = math.sin(lat) ** 2
+        h = self._g[15]()
+        self._m_north = a * (1 - e2) / (1 - e2 * s2) ** 1.5 + h
+        self._m_east = (a / math.sqrt(1 - e2 * s2) + h) * math.cos(lat)
+
+    def trim(self, ic: InitialConditions, surfaces: str = "canard0", **kw):
+        """Trim at ``ic`` (see :func:`dlc.trim.trim`); returns a :class:`dlc.trim.TrimPoint`."""
+        from dlc.trim import trim as _trim
+
+        return _trim(self, ic, surfaces=surfaces, **kw)
+
+    def hold_trim(self, trim) -> None:
+        """Engage the external interface holding the trim surfaces and throttle."""
+        self.throttle_hold_norm = float(trim.throttle_norm)
+        self._s_ext[0](trim.canard_rad * _RAD2DEG)
+        self._s_ext[1](trim.elevator_rad * _RAD2DEG)
+        self._s_ext[2](0.0)
+        self._s_ext[3](0.0)
+        self._s_ext[4](trim.throttle_norm)
+        for i in range(3):
+            self._s_engage[i](1.0)
+        self._engaged = [True, True, True]
+        self._s_inceptors[3](trim.throttle_norm)
+        self.trim_point = trim
+
+    # ------------------------------------------------------------------ laws and pilot
+    def set_laws(self, laws: Iterable) -> None:
+        """Fly with ``laws`` (list order = merge order; ``[]`` = conventional FCS).
+
+        Each law needs ``name``, ``rate_hz`` (dividing 120), ``reset(meas)``
+        and ``update(meas, pilot)``; ``reset`` is called here with the
+        current measurement.
+        """
+        laws = list(laws)
+        periods = []
+        for law in laws:
+            name = getattr(law, "name", type(law).__name__)
+            for attr in ("rate_hz", "update", "reset"):
+                if not hasattr(law, attr):
+                    raise TypeError(f"law {name!r} has no attribute {attr!r} (see dlc.laws.base.Law)")
+            rate = law.rate_hz
+            try:
+                rate = float(rate)
+            except (TypeError, ValueError):
+                raise ValueError(f"law {name!r}: rate_hz must be a number dividing {BASE_RATE_HZ}, got {law.rate_hz!r}") from None
+            per = BASE_RATE_HZ / rate if rate > 0 and math.isfinite(rate) else float("nan")
+            if not (math.isfinite(per) and per >= 1 and abs(per - round(per)) < 1e-9):
+                raise ValueError(f"law {name!r}: rate_hz = {law.rate_hz!r} must divide the {BASE_RATE_HZ} Hz base rate "
+                                 f"(120, 60, 40, 30, 24, 20, ...)")
+            periods.append(int(round(per)))
+        meas = self.measurement()
+        for law in laws:
+            law.reset(meas)
+        self.laws = laws
+        self._periods = periods
+        self._held = [Commands() for _ in laws]
+        self._merged = Commands()
+        self._telemetry = {}
+        self._telemetry_keys = [[] for _ in laws]
+        self._step_index = 0
+        if not laws:
+            self._set_engage(False, False, False)
+
+    def set_pilot(self, pilot, use_throttle: bool = False) -> None:
+        """Set the pilot: a :class:`PilotInput` or ``callable(meas) -> PilotInput``.
+
+        ``use_throttle`` : the pilot's ``throttle_lever`` drives the throttle
+        (otherwise it is held at :attr:`throttle_hold_norm`, the trim value).
+        """
+        if not (isinstance(pilot, PilotInput) or callable(pilot)):
+            raise TypeError(f"pilot must be a PilotInput or a callable(meas) -> PilotInput, got {pilot!r}")
+        if isinstance(pilot, PilotInput):
+            _check_pilot(pilot, 0.0)
+        self._pilot = pilot
+        self._pilot_throttle = bool(use_throttle)
+
+    def _set_engage(self, pitch: bool, lateral: bool, throttle: bool) -> None:
+        want = (pitch, lateral, throttle)
+        for i in range(3):
+            if self._engaged[i] is not want[i]:
+                if want[i] and not self._engaged[i]:
+                    # bumpless: non-commanded channels of the group start at the current surface
+                    if i == 0:
+                        self._s_ext[0](self._g[22]())
+                        self._s_ext[1](self._g[23]())
+                    elif i == 1:
+                        self._s_ext[2](0.0)
+                        self._s_ext[3](0.0)
+                    else:
+                        self._s_ext[4](self._g[24]())
+                self._s_engage[i](1.0 if want[i] else 0.0)
+                self._engaged[i] = want[i]
+
+    # ------------------------------------------------------------------ measurement
+    def _meas_values(self) -> tuple:
+        g = self._g
+        lat = g[18]()
+        return (
+            g[0](), g[1](), g[2](), g[3](), g[4](), g[5](), g[6](), g[7](), g[8](), g[9](), g[10](),
+            g[11]() * _FT, g[12]() * _FT, g[13](), g[14]() * P.PSF_TO_PA, g[15](), g[16]() * _FT,
+            g[17]() * _FT, (lat - self._lat0) * self._m_north, (g[19]() - self._lon0) * self._m_east,
+            g[20](), g[21]() * _DEG, g[22]() * _DEG, g[23]() * _DEG, g[24](),
+            g[25]() > 0.5 or g[26]() > 0.5,
+        )
+
+    def measurement(self) -> Measurement:
+        """The current state as a :class:`Measurement` (SI units, radians)."""
+        return Measurement(*self._meas_values())
+
+    @property
+    def time_s(self) -> float:
+        return self._g[0]()
+
+    # ------------------------------------------------------------------ stepping
+    def _laws_update(self, meas: Measurement, pilot: PilotInput) -> None:
+        k = self._step_index
+        changed = False
+        for i, law in enumerate(self.laws):
+            if k % self._periods[i]:
+                continue
+            cmd = law.update(meas, pilot)
+            if not isinstance(cmd, Commands):
+                raise CommandError(f"law {law.name!r} returned {type(cmd).__name__} at t = {meas.t_s:.4f} s, expected Commands")
+            for a in _CMD_ATTRS:
+                v = getattr(cmd, a)
+                if v is not None and not (isinstance(v, (float, int)) and math.isfinite(v)):
+                    try:
+                        ok = math.isfinite(float(v))
+                    except (TypeError, ValueError):
+                        ok = False
+                    if not ok:
+                        raise CommandError(f"law {law.name!r} commanded non-finite {a} = {v!r} at t = {meas.t_s:.4f} s "
+                                           "(not written to the aircraft)")
+            if cmd != self._held[i]:
+                self._held[i] = cmd
+                changed = True
+            tel = getattr(law, "telemetry", None)
+            if tel is not None:
+                self._record_telemetry(i, law, tel())
+        if changed:
+            m = Commands()
+            for c in self._held:
+                m = m.merged(c)
+            self._merged = m
+            self._set_engage(m.canard_rad is not None or m.elevator_rad is not None,
+                             m.aileron_rad is not None or m.rudder_rad is not None,
+                             m.throttle_norm is not None)
+
+    def _record_telemetry(self, i, law, d) -> None:
+        if not d:
+            return
+        keys = self._telemetry_keys[i]
+        if len(keys) != len(d) or any(k not in d for k, _ in keys):
+            taken = set(MEAS_FIELDS) | set(PILOT_COLUMNS) | set(CMD_COLUMNS)
+            for j, ks in enumerate(self._telemetry_keys):
+                if j != i:
+                    taken |= {c for _, c in ks}
+            keys[:] = [(k, k if k not in taken else f"{law.name}.{k}") for k in d]
+        tm = self._telemetry
+        for k, col in keys:
+            try:
+                tm[col] = float(d[k])
+            except (TypeError, ValueError):
+                tm[col] = float("nan")
+
+    def _write_outputs(self, pilot: PilotInput) -> None:
+        m = self._merged
+        s = self._s_ext
+        if m.canard_rad is not None:
+            s[0](m.canard_rad * _RAD2DEG)
+        if m.elevator_rad is not None:
+            s[1](m.elevator_rad * _RAD2DEG)
+        if m.aileron_rad is not None:
+            s[2](m.aileron_rad * _RAD2DEG)
+        if m.rudder_rad is not None:
+            s[3](m.rudder_rad * _RAD2DEG)
+        if m.throttle_norm is not None:
+            s[4](m.throttle_norm)
+        si = self._s_inceptors
+        ps = -pilot.pitch_stick
+        si[0](1.0 if ps > 1.0 else (-1.0 if ps < -1.0 else ps))
+        si[1](pilot.roll_stick)
+        si[2](pilot.pedal)
+        si[3](pilot.throttle_lever if self._pilot_throttle else self.throttle_hold_norm)
+
+    def _pilot_now(self, meas: Measurement) -> PilotInput:
+        p = self._pilot
+        if isinstance(p, PilotInput):
+            return p
+        pi = p(meas)
+        if not isinstance(pi, PilotInput):
+            raise TypeError(f"pilot callable returned {type(pi).__name__} at t = {meas.t_s:.4f} s, expected PilotInput")
+        _check_pilot(pi, meas.t_s)
+        return pi
+
+    def step(self) -> Measurement:
+        """One 120 Hz step; returns the measurement taken at the start of it."""
+        meas = Measurement(*self._meas_values())
+        pilot = self._pilot_now(meas)
+        if self.laws:
+            self._laws_update(meas, pilot)
+        self._write_outputs(pilot)
+        self._run()
+        self._step_index += 1
+        return meas
+
+    def run(self, duration_s: float, stop: Callable[[Measurement], bool] | None = None,
+            check_every: int = 120) -> Record:
+        """Run for ``duration_s`` (rounded to whole 120 Hz steps) or until ``stop(meas)``.
+
+        Parameters
+        ----------
+        duration_s : run time [s], 0 < duration_s ≤ 36000
+        stop : optional ``stop(meas) -> bool``, evaluated on every
+            measurement; when True the run ends (that sample is recorded, no
+            further step is taken)
+        check_every : every this many steps the state is checked for NaN
+            (raises :class:`SimulationError`)
+
+        Returns
+        -------
+        Record
+        """
+        _check_range("duration_s", duration_s, 1e-9, 36000.0)
+        n = int(round(duration_s * BASE_RATE_HZ))
+        n = max(n, 1)
+        rows: list = []
+        prow: list = []
+        crow: list = []
+        trow: list = []
+        app, papp, capp, tapp = rows.append, prow.append, crow.append, trow.append
+        mv = self._meas_values
+        pnow = self._pilot_now
+        wout = self._write_outputs
+        run = self._run
+        has_laws = bool(self.laws)
+        lu = self._laws_update
+        nan = float("nan")
+        for i in range(n):
+            vals = mv()
+            meas = Measurement(*vals)
+            pilot = pnow(meas)
+            app(vals)
+            papp((pilot.pitch_stick, pilot.roll_stick, pilot.pedal, pilot.throttle_lever))
+            if stop is not None and stop(meas):
+                m = self._merged
+                capp((m.canard_rad, m.elevator_rad, m.aileron_rad, m.rudder_rad, m.throttle_norm))
+                if has_laws:
+                    tapp(dict(self._telemetry))
+                break
+            if has_laws:
+                lu(meas, pilot)
+                tapp(dict(self._telemetry))
+            m = self._merged
+            capp((m.canard_rad, m.elevator_rad, m.aileron_rad, m.rudder_rad, m.throttle_norm))
+            wout(pilot)
+            run()
+            self._step_index += 1
+            if i % check_every == 0 and not math.isfinite(vals[1] + vals[11] + vals[15]):
+                raise SimulationError(f"non-finite state at t = {vals[0]:.4f} s (alpha, speed or altitude)")
+        return self._make_record(rows, prow, crow, trow)
+
+    def _make_record(self, rows, prow, crow, trow) -> Record:
+        A = np.array(rows, dtype=float).reshape(-1, len(MEAS_FIELDS))
+        cols = {n: A[:, j].copy() for j, n in enumerate(MEAS_FIELDS)}
+        cols["weight_on_wheels"] = A[:, MEAS_FIELDS.index("weight_on_wheels")] > 0.5
+        Pm = np.array(prow, dtype=float).reshape(-1, len(PILOT_FIELDS))
+        for j, n in enumerate(PILOT_COLUMNS):
+            cols[n] = Pm[:, j].copy()
+        C = np.array([[nan_if_none(x) for x in r] for r in crow], dtype=float).reshape(-1, len(CMD_FIELDS))
+        for j, n in enumerate(CMD_COLUMNS):
+            cols[n] = C[:, j].copy()
+        if trow:
+            keys: list[str] = []
+            for d in trow:
+                for k in d:
+                    if k not in cols and k not in keys:
+                        keys.append(k)
+            for k in keys:
+                cols[k] = np.array([d.get(k, np.nan) for d in trow], dtype=float)
+        return Record(cols)
+
+
+def nan_if_none(x):
+    return np.nan if x is None else x
+
+
+def _check_pilot(p: PilotInput, t_s: float) -> None:
+    for name, lo, hi in (("pitch_stick", -1.0, 7.0 / 6.0), ("roll_stick", -1.0, 1.0), ("pedal", -1.0, 1.0),
+                         ("throttle_lever", 0.0, 1.0)):
+        v = getattr(p, name)
+        if not (isinstance(v, (int, float)) and math.isfinite(v) and lo - 1e-12 <= v <= hi + 1e-12):
+            raise ValueError(f"PilotInput.{name} = {v!r} at t = {t_s:.4f} s is outside the allowed range [{lo:g}, {hi:g}]")
