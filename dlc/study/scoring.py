@@ -1,0 +1,262 @@
+"""Scores of one run, as pure functions of a Record-like mapping of NumPy arrays.
+
+The mapping needs the keys named below (those of :class:`dlc.sim.Record`:
+every ``Measurement`` field and the pilot inputs); synthetic dictionaries work
+the same way, which is how ``tests/scoring_test.py`` tests them.
+
+Touchdown
+---------
+The first sample with main-gear weight on wheels (``weight_on_wheels``,
+main gear only — the nose gear does not count). Position along/across the
+runway relative to the aim point (:class:`dlc.study.runway.RunwayGeometry`),
+sink rate (−ḣ, positive down), γ, θ and airspeed at that sample.
+
+Approach
+--------
+γ error RMS: γ − (−glide slope) over ``[t_start_s, touchdown)``; also the
+glide-path height error RMS.
+
+Stick activity
+--------------
+* ``inputs``: number of monotone stick movements of at least ``threshold``
+  (hysteresis turning-point count: a movement ends when the stick comes back
+  by ``threshold`` from its extreme). Remnant jitter smaller than the
+  threshold does not count.
+* ``reversals``: changes of stick side through neutral, from ≥ +band to
+  ≤ −band or back (push ↔ pull).
+* ``rms``: RMS of the stick position.
+"""
+
+from __future__ import annotations
+
+import math
+from typing import Mapping
+
+import numpy as np
+
+#: default hysteresis of an input [stick units]
+STICK_THRESHOLD = 0.05
+#: default neutral band for reversals [stick units]
+NEUTRAL_BAND = 0.05
+
+
+def _arr(rec: Mapping, key: str) -> np.ndarray:
+    try:
+        return np.asarray(rec[key], dtype=float)
+    except KeyError:
+        raise KeyError(f"record has no {key!r} (keys: {', '.join(sorted(rec))})") from None
+
+
+def touchdown_index(rec: Mapping) -> int | None:
+    """Index of the first sample with main-gear weight on wheels, or None."""
+    wow = np.asarray(rec["weight_on_wheels"]).astype(bool)
+    idx = np.flatnonzero(wow)
+    return int(idx[0]) if idx.size else None
+
+
+def touchdown(rec: Mapping, geometry) -> dict:
+    """Touchdown point and state (NaN everywhere if there is no touchdown).
+
+    Returns
+    -------
+    dict with ``touchdown`` (bool), ``t_touchdown_s``, ``touchdown_along_m``
+    (past the aim point, + long), ``touchdown_across_m`` (+ right),
+    ``sink_rate_mps`` (+ down), ``touchdown_gamma_deg``,
+    ``touchdown_theta_deg``, ``touchdown_speed_mps``, ``on_runway`` (bool).
+    """
+    i = touchdown_index(rec)
+    keys = ("t_touchdown_s", "touchdown_along_m", "touchdown_across_m", "sink_rate_mps",
+            "touchdown_gamma_deg", "touchdown_theta_deg", "touchdown_speed_mps")
+    if i is None:
+        out = {k: math.nan for k in keys}
+        out.update(touchdown=False, on_runway=False)
+        return out
+    along, across = geometry.to_runway(_arr(rec, "north_m")[i], _arr(rec, "east_m")[i])
+    a_thr = geometry.threshold_along_m
+    on_rwy = (a_thr <= along <= a_thr + geometry.length_m) and abs(across) <= geometry.width_m / 2
+    return {
+        "touchdown": True,
+        "t_touchdown_s": float(_arr(rec, "t_s")[i]),
+        "touchdown_along_m": float(along),
+        "touchdown_across_m": float(across),
+        "sink_rate_mps": float(-_arr(rec, "vertical_speed_mps")[i]),
+        "touchdown_gamma_deg": math.degrees(float(_arr(rec, "gamma_rad")[i])),
+        "touchdown_theta_deg": math.degrees(float(_arr(rec, "theta_rad")[i])),
+        "touchdown_speed_mps": float(_arr(rec, "speed_mps")[i]),
+        "on_runway": bool(on_rwy),
+    }
+
+
+def _window(rec: Mapping, t_start_s: float, t_end_s: float | None) -> np.ndarray:
+    t = _arr(rec, "t_s")
+    m = t >= t_start_s
+    if t_end_s is not None:
+        m &= t < t_end_s
+    return m
+
+
+def rms(x) -> float:
+    """Root mean square (NaN for an empty array)."""
+    x = np.asarray(x, dtype=float)
+    return float(np.sqrt(np.mean(x * x))) if x.size else math.nan
+
+
+def gamma_error_rms_deg(rec: Mapping, gamma_ref_deg: float, t_start_s: float = 0.0,
+                        t_end_s: float | None = None) -> float:
+    """RMS of γ − γ_ref [deg] over ``t_start_s ≤ t < t_end_s``."""
+    m = _window(rec, t_start_s, t_end_s)
+    return rms(np.degrees(_arr(rec, "gamma_rad")[m]) - gamma_ref_deg)
+
+
+def glide_path_error_rms_m(rec: Mapping, geometry, t_start_s: float = 0.0, t_end_s: float | None = None) -> float:
+    """RMS of the height above the glide path [m] over the window."""
+    m = _window(rec, t_start_s, t_end_s)
+    along, _ = geometry.to_runway(_arr(rec, "north_m")[m], _arr(rec, "east_m")[m])
+    err = geometry.height_m(_arr(rec, "altitude_m")[m]) - geometry.path_height_m(along)
+    return rms(err)
+
+
+def count_inputs(stick, threshold: float = STICK_THRESHOLD) -> int:
+    """Number of monotone stick movements of at least ``threshold`` (hysteresis)."""
+    if not threshold > 0:
+        raise ValueError(f"threshold must be > 0, got {threshold!r}")
+    x = np.asarray(stick, dtype=float)
+    if x.size == 0:
+        return 0
+    n, direction, ext = 0, 0, x[0]
+    for v in x[1:]:
+        if direction == 0:
+            if v - ext >= threshold:
+                direction, ext, n = 1, v, n + 1
+            elif ext - v >= threshold:
+                direction, ext, n = -1, v, n + 1
+        elif direction > 0:
+            if v > ext:
+                ext = v
+            elif ext - v >= threshold:
+                direction, ext, n = -1, v, n + 1
+        else:
+            if v < ext:
+                ext = v
+            elif v - ext >= threshold:
+                direction, ext, n = 1, v, n + 1
+    return n
+
+
+def count_reversals(stick, band: float = NEUTRAL_BAND) -> int:
+    """Number of side changes through neutral (≥ +band ↔ ≤ −band)."""
+    if not band >= 0:
+        raise ValueError(f"band must be ≥ 0, got {band!r}")
+    x = np.asarray(stick, dtype=float)
+    side = np.where(x >= band, 1, np.where(x <= -band, -1, 0)) if band > 0 else np.sign(x).astype(int)
+    s = side[side != 0]
+    return int(np.count_nonzero(np.diff(s))) if s.size else 0
+
+
+def stick_activity(stick, threshold: float = STICK_THRESHOLD, band: float = NEUTRAL_BAND) -> dict:
+    """``{"stick_inputs", "stick_reversals", "stick_rms"}`` of a stick trace."""
+    return {
+        "stick_inputs": count_inputs(stick, threshold),
+        "stick_reversals": count_reversals(stick, band),
+        "stick_rms": rms(stick),
+    }
+
+
+def score_landing(rec: Mapping, geometry, t_start_s: float = 0.0, stick_key: str = "pilot_pitch_stick",
+                  roll_key: str = "pilot_roll_stick") -> dict:
+    """Every landing score of one approach (flat dict of floats/bools)."""
+    out = touchdown(rec, geometry)
+    t_end = out["t_touchdown_s"] if out["touchdown"] else None
+    out["gamma_rms_deg"] = gamma_error_rms_deg(rec, -geometry.glide_slope_deg, t_start_s, t_end)
+    out["glide_path_rms_m"] = glide_path_error_rms_m(rec, geometry, t_start_s, t_end)
+    m = _window(rec, 0.0, t_end)
+    out.update(stick_activity(_arr(rec, stick_key)[m]))
+    if roll_key in rec:
+        lat = stick_activity(_arr(rec, roll_key)[m])
+        out["roll_stick_inputs"] = lat["stick_inputs"]
+        out["roll_stick_rms"] = lat["stick_rms"]
+    return out
+
+
+def gamma_statistics(rec: Mapping, gamma_ref_rad: float, t_start_s: float = 0.0,
+                     t_end_s: float | None = None) -> dict:
+    """Steady-state γ statistics (Table 5.4): mean and variance of γ − γ_ref
+    [deg, deg²], peak |γ − γ_ref| [deg], over the window."""
+    m = _window(rec, t_start_s, t_end_s)
+    g = np.degrees(_arr(rec, "gamma_rad")[m] - gamma_ref_rad)
+    if g.size == 0:
+        return {"gamma_mean_deg": math.nan, "gamma_var_deg2": math.nan, "gamma_peak_deg": math.nan}
+    return {
+        "gamma_mean_deg": float(np.mean(g)),
+        "gamma_var_deg2": float(np.var(g)),
+        "gamma_peak_deg": float(np.max(np.abs(g))),
+    }
+
+
+def summarize(rows, laws=None) -> dict:
+    """Per-law summary of landing rows (dicts as written by the runner).
+
+    Returns ``{law: {"n", "touchdown_along_mean_m", "touchdown_along_sd_m",
+    "touchdown_across_mean_m", "touchdown_across_sd_m", "sink_rate_mean_mps",
+    "gamma_rms_deg", "stick_inputs_mean", "stick_reversals_mean", "failed"}}``;
+    ``n`` counts the runs with a touchdown, ``failed`` the others. Standard
+    deviations are sample (ddof = 1) values, NaN below two runs.
+    """
+    by: dict[str, list] = {}
+    for r in rows:
+        by.setdefault(r["law"], []).append(r)
+    names = list(laws) if laws else sorted(by)
+    out = {}
+    for law in names:
+        rs = by.get(law, [])
+        ok = [r for r in rs if r.get("status") == "ok" and _truthy(r.get("touchdown"))]
+
+        def col(k):
+            return np.array([float(r[k]) for r in ok if r.get(k) not in (None, "")], dtype=float)
+
+        def mean(k):
+            v = col(k)
+            return float(np.mean(v)) if v.size else math.nan
+
+        def sd(k):
+            v = col(k)
+            return float(np.std(v, ddof=1)) if v.size > 1 else math.nan
+
+        out[law] = {
+            "n": len(ok),
+            "touchdown_along_mean_m": mean("touchdown_along_m"),
+            "touchdown_along_sd_m": sd("touchdown_along_m"),
+            "touchdown_across_mean_m": mean("touchdown_across_m"),
+            "touchdown_across_sd_m": sd("touchdown_across_m"),
+            "sink_rate_mean_mps": mean("sink_rate_mps"),
+            "gamma_rms_deg": mean("gamma_rms_deg"),
+            "stick_inputs_mean": mean("stick_inputs"),
+            "stick_reversals_mean": mean("stick_reversals"),
+            "failed": len(rs) - len(ok),
+        }
+    return out
+
+
+def summarize_steady(rows, laws=None) -> dict:
+    """Per-law mean of the γ statistics of steady / wind-step rows."""
+    by: dict[str, list] = {}
+    for r in rows:
+        by.setdefault(r["law"], []).append(r)
+    out = {}
+    for law in (list(laws) if laws else sorted(by)):
+        rs = by.get(law, [])
+        ok = [r for r in rs if r.get("status") == "ok"]
+
+        def mean(k):
+            v = np.array([float(r[k]) for r in ok if r.get(k) not in (None, "")], dtype=float)
+            return float(np.mean(v)) if v.size else math.nan
+
+        out[law] = {"n": len(ok), "gamma_mean_deg": mean("gamma_mean_deg"), "gamma_var_deg2": mean("gamma_var_deg2"),
+                    "gamma_peak_deg": mean("gamma_peak_deg"), "failed": len(rs) - len(ok)}
+    return out
+
+
+def _truthy(v) -> bool:
+    if isinstance(v, str):
+        return v.strip().lower() in ("1", "true", "yes")
+    return bool(v)
