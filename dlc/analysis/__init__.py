@@ -1,0 +1,1 @@
+"""Analyses on linear models and records (margins, step metrics, linear simulation)."""

@@ -1,0 +1,412 @@
+"""LQ direct lift control (thesis §3.1, §4.1).
+
+The law controls the short-period states plus pitch attitude,
+x = [Δα, q, Δθ] (eq. 2.4), augmented with the integrators of the θ and γ
+errors (eq. 4.1), with a continuous LQR gain ``[L  Li]`` (eq. 4.2, Riccati
+from python-control). Two extensions of the thesis are included:
+
+* reference feedforward (eq. 4.5–4.7): ū = −L (x + Rf r) − Li xi with
+  r = [rα, 0, rθ], rα = rθ − rγ and Rf = a·diag(−1, 0, −1);
+* anti-windup (eq. 4.8–4.9): the integrators integrate
+  e + Kaw (ū − ū_sat), where ū_sat is the command after the rate limit and
+  then the position limits of the actuators.
+
+Deviations. Everything is about the state at engage (:meth:`LQLaw.reset`):
+Δθ = θ − θ₀, the surfaces move about their positions at engage, and
+Δα = α − ᾱ_trim where ᾱ_trim is the conventional law's α_trim
+(``Measurement.alpha_trim_rad``) smoothed by a moving average of
+``trim_alpha_window`` samples (thesis §4.4.1). The θ reference is θ₀ (DLC
+holds the attitude); the γ reference comes from the stick
+(:class:`dlc.pilot.stick.StickMapper`). The γ error uses the measured
+flight-path angle (``Measurement.gamma_rad``, relative to the ground), so
+in wind the law holds the path over the ground; the design model uses
+γ = θ − α. At engage the integrators are initialised so that the command
+equals the surface positions (bumpless engage).
+
+The law never imports JSBSim: it is designed from a
+:class:`dlc.linear_model.LinearModel` (in flight, from
+:func:`dlc.linearize.linearize` of our aircraft).
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from dlc.laws.base import Commands, Measurement, PilotInput
+from dlc.laws.trim_alpha import DEFAULT_WINDOW, MovingAverage
+from dlc.linear_model import LinearModel
+from dlc.pilot.stick import StickConfig, StickMapper
+
+#: state names of the design model (eq. 2.4)
+STATES = ("alpha_rad", "q_radps", "theta_rad")
+#: input names of the design model
+INPUTS = ("canard_rad", "elevator_rad")
+#: the loop's base rate [Hz]
+BASE_RATE_HZ = 120.0
+
+
+@dataclass(frozen=True)
+class SurfaceLimits:
+    """Position and rate limits of the symmetric canard and elevator
+    (thesis §2.2; ``docs/interface.md``).
+
+    Attributes
+    ----------
+    canard_min_deg, canard_max_deg : canard travel [deg], TED positive (−50 … +25)
+    elevator_min_deg, elevator_max_deg : elevator travel [deg] (±28.72)
+    rate_dps : rate limit of both surfaces [deg/s] (56)
+    """
+
+    canard_min_deg: float = -50.0
+    canard_max_deg: float = 25.0
+    elevator_min_deg: float = -28.72
+    elevator_max_deg: float = 28.72
+    rate_dps: float = 56.0
+
+    def __post_init__(self):
+        for name in ("canard_min_deg", "canard_max_deg", "elevator_min_deg", "elevator_max_deg", "rate_dps"):
+            v = getattr(self, name)
+            if not (isinstance(v, (int, float)) and math.isfinite(v)):
+                raise ValueError(f"{name} must be a finite number [deg or deg/s], got {v!r}")
+        if not self.canard_min_deg < self.canard_max_deg:
+            raise ValueError(f"canard_min_deg ({self.canard_min_deg}) must be < canard_max_deg ({self.canard_max_deg})")
+        if not self.elevator_min_deg < self.elevator_max_deg:
+            raise ValueError(
+                f"elevator_min_deg ({self.elevator_min_deg}) must be < elevator_max_deg ({self.elevator_max_deg})"
+            )
+        if not 0.0 < self.rate_dps <= 1000.0:
+            raise ValueError(f"rate_dps must be in (0, 1000] deg/s, got {self.rate_dps}")
+
+    @property
+    def lower_rad(self) -> np.ndarray:
+        """[canard, elevator] lower position limits [rad]."""
+        return np.radians([self.canard_min_deg, self.elevator_min_deg])
+
+    @property
+    def upper_rad(self) -> np.ndarray:
+        """[canard, elevator] upper position limits [rad]."""
+        return np.radians([self.canard_max_deg, self.elevator_max_deg])
+
+    @property
+    def rate_radps(self) -> float:
+        """Rate limit [rad/s]."""
+        return math.radians(self.rate_dps)
+
+
+@dataclass(frozen=True)
+class LQConfig:
+    """Tuning of the LQ DLC law. Values chosen on the linear model with
+    actuators (``dlc margins``) and checked on the nonlinear aircraft
+    (``dlc steps``); see ``docs/lq.md`` for the trade-off.
+
+    Attributes
+    ----------
+    q_alpha : Q weight on Δα [1/rad²]. Small: α is free to move (it is how
+        DLC changes γ).
+    q_q : Q weight on q [s²/rad²]. Damps the pitch rate.
+    q_theta : Q weight on Δθ [1/rad²]. Large: holding θ is what produces DLC
+        behaviour (thesis §4).
+    q_i_theta : Q weight on the θ-error integrator [1/(rad² s²)].
+    q_i_gamma : Q weight on the γ-error integrator [1/(rad² s²)]; with
+        ``feedforward_a`` it sets the speed of the γ response.
+    r_canard, r_elevator : R weights on the canard and elevator [1/rad²].
+    feedforward_a : reference feedforward gain a of eq. 4.7, in [0, 1]
+        (0 disables the feedforward).
+    antiwindup : use the anti-windup feedback of eq. 4.9.
+    kaw_per_s : anti-windup gain [1/s]. Kaw = kaw_per_s · Li⁻¹, so that the
+        integrator feedback drives the commanded control towards the
+        saturated one with the time constant 1/kaw_per_s
+        (d/dt(−Li xi) = −kaw_per_s (ū − ū_sat) while saturated). The
+        structure of Li⁻¹ decides how much a saturated canard bleeds iθ
+        versus iγ (thesis §4.1.3 chooses those splits by hand).
+    rate_hz : update rate [Hz], must divide 120 (thesis: 120 Hz).
+    trim_alpha_window : samples of the α_trim moving average (thesis 2000 =
+        16.66 s at 120 Hz).
+    stick : pilot stick mapping (delta / set-point mode).
+    limits : the actuators' position and rate limits applied to the command.
+    """
+
+    q_alpha: float = 0.5
+    q_q: float = 45.0
+    q_theta: float = 240.0
+    q_i_theta: float = 120.0
+    q_i_gamma: float = 2500.0
+    r_canard: float = 4.5
+    r_elevator: float = 14.0
+    feedforward_a: float = 0.7
+    antiwindup: bool = True
+    kaw_per_s: float = 10.0
+    rate_hz: float = 120.0
+    trim_alpha_window: int = DEFAULT_WINDOW
+    stick: StickConfig = field(default_factory=StickConfig)
+    limits: SurfaceLimits = field(default_factory=SurfaceLimits)
+
+    def __post_init__(self):
+        for name in ("q_alpha", "q_q", "q_theta", "q_i_theta", "q_i_gamma"):
+            v = getattr(self, name)
+            if not (isinstance(v, (int, float)) and math.isfinite(v) and 0.0 <= v <= 1e8):
+                raise ValueError(f"{name} must be a finite weight in [0, 1e8], got {v!r}")
+        for name in ("r_canard", "r_elevator"):
+            v = getattr(self, name)
+            if not (isinstance(v, (int, float)) and math.isfinite(v) and 0.0 < v <= 1e8):
+                raise ValueError(f"{name} must be a finite weight in (0, 1e8], got {v!r}")
+        if not (isinstance(self.feedforward_a, (int, float)) and 0.0 <= self.feedforward_a <= 1.0):
+            raise ValueError(f"feedforward_a must be in [0, 1], got {self.feedforward_a!r}")
+        if not (isinstance(self.kaw_per_s, (int, float)) and 0.0 <= self.kaw_per_s <= 1000.0):
+            raise ValueError(f"kaw_per_s must be in [0, 1000] 1/s, got {self.kaw_per_s!r}")
+        if not (isinstance(self.rate_hz, (int, float)) and self.rate_hz > 0 and _divides_base(self.rate_hz)):
+            raise ValueError(f"rate_hz must divide {BASE_RATE_HZ:g} Hz (120, 60, 40, 30, ...), got {self.rate_hz!r}")
+        w = self.trim_alpha_window
+        if isinstance(w, bool) or not isinstance(w, (int, np.integer)) or not 1 <= w <= 10**7:
+            raise ValueError(f"trim_alpha_window must be an integer in [1, 1e7] samples, got {w!r}")
+        if not isinstance(self.stick, StickConfig):
+            raise ValueError(f"stick must be a StickConfig, got {type(self.stick).__name__}")
+        if not isinstance(self.limits, SurfaceLimits):
+            raise ValueError(f"limits must be a SurfaceLimits, got {type(self.limits).__name__}")
+
+
+def _divides_base(rate_hz: float) -> bool:
+    n = BASE_RATE_HZ / rate_hz
+    return abs(n - round(n)) < 1e-9 and round(n) >= 1
+
+
+@dataclass(frozen=True)
+class LQDesign:
+    """Result of :func:`design_lq`.
+
+    Attributes
+    ----------
+    L : state feedback [2×3] on [Δα, q, Δθ] (eq. 4.2)
+    Li : integrator feedback [2×2] on [iθ, iγ] (eq. 4.2)
+    Kaw : anti-windup gain [2×2] (eq. 4.9); zeros when anti-windup is off
+    Rf : feedforward matrix [3×3] (eq. 4.7)
+    A_aug, B_aug : the augmented design model (eq. 4.1)
+    closed_loop_poles : eigenvalues of A_aug − B_aug [L Li] [1/s]
+    model : the 3-state design model
+    config : the configuration used
+    """
+
+    L: np.ndarray
+    Li: np.ndarray
+    Kaw: np.ndarray
+    Rf: np.ndarray
+    A_aug: np.ndarray
+    B_aug: np.ndarray
+    closed_loop_poles: np.ndarray
+    model: LinearModel
+    config: LQConfig
+
+    @property
+    def K(self) -> np.ndarray:
+        """The full gain [L Li] [2×5]."""
+        return np.hstack([self.L, self.Li])
+
+
+def design_model(model: LinearModel) -> LinearModel:
+    """The 3-state model x = [α, q, θ], u = [δc, δe] (eq. 2.4) from ``model``.
+
+    ``model`` must be continuous and have the states ``alpha_rad`` and
+    ``q_radps`` and the inputs ``canard_rad`` and ``elevator_rad`` (other
+    states and inputs are dropped). When ``theta_rad`` is missing it is
+    appended as θ̇ = q.
+    """
+    if not isinstance(model, LinearModel):
+        raise ValueError(f"model must be a dlc.linear_model.LinearModel, got {type(model).__name__}")
+    if model.dt_s is not None:
+        raise ValueError("model must be continuous (dt_s None) for the continuous LQR")
+    for s in STATES[:2]:
+        if s not in model.state_names:
+            raise ValueError(f"model lacks state {s!r}; it has {model.state_names}")
+    for u in INPUTS:
+        if u not in model.input_names:
+            raise ValueError(f"model lacks input {u!r}; it has {model.input_names}")
+    ju = [model.input_names.index(u) for u in INPUTS]
+    if "theta_rad" in model.state_names:
+        js = [model.state_names.index(s) for s in STATES]
+        A = model.A[np.ix_(js, js)]
+        B = model.B[np.ix_(js, ju)]
+    else:
+        js = [model.state_names.index(s) for s in STATES[:2]]
+        A = np.zeros((3, 3))
+        A[:2, :2] = model.A[np.ix_(js, js)]
+        A[2, 1] = 1.0  # eq. 2.4: θ̇ = q
+        B = np.zeros((3, 2))
+        B[:2] = model.B[np.ix_(js, ju)]
+    return LinearModel(A, B, STATES, INPUTS, None, dict(model.operating_point))
+
+
+def augment(model3: LinearModel) -> tuple[np.ndarray, np.ndarray]:
+    """The augmented model of eq. 4.1: states [α, q, θ, iθ, iγ] with
+    i̇θ = rθ − θ and i̇γ = rγ − γ = rγ − θ + α (references as exogenous inputs)."""
+    A = np.zeros((5, 5))
+    A[:3, :3] = model3.A
+    A[3, 2] = -1.0  # i̇θ = −θ (+ rθ)
+    A[4, 0] = 1.0  # i̇γ = α − θ (+ rγ), eq. 4.1 with γ = θ − α
+    A[4, 2] = -1.0
+    B = np.zeros((5, 2))
+    B[:3] = model3.B
+    return A, B
+
+
+def design_lq(model: LinearModel, config: LQConfig | None = None) -> LQDesign:
+    """Design the LQ DLC law (eq. 4.1–4.2, 4.7, 4.9) on ``model``.
+
+    Parameters
+    ----------
+    model : continuous linear model with at least the states ``alpha_rad``,
+        ``q_radps`` (``theta_rad`` optional) and the inputs ``canard_rad``,
+        ``elevator_rad`` — in flight from :func:`dlc.linearize.linearize`.
+    config : tuning; default :class:`LQConfig`.
+
+    Raises
+    ------
+    ValueError
+        Bad model or configuration, or a Riccati equation without a
+        stabilising solution.
+    """
+    import control  # python-control; imported here to keep the law module light
+
+    cfg = config if config is not None else LQConfig()
+    if not isinstance(cfg, LQConfig):
+        raise ValueError(f"config must be an LQConfig, got {type(cfg).__name__}")
+    m3 = design_model(model)
+    Aa, Ba = augment(m3)
+    Q = np.diag([cfg.q_alpha, cfg.q_q, cfg.q_theta, cfg.q_i_theta, cfg.q_i_gamma])
+    R = np.diag([cfg.r_canard, cfg.r_elevator])
+    try:
+        K, _S, E = control.lqr(Aa, Ba, Q, R)  # CARE, eq. 3.2–3.4
+    except Exception as exc:  # noqa: BLE001 - re-raised with context
+        raise ValueError(f"LQR design failed for this model and weights: {exc}") from exc
+    K = np.asarray(K, dtype=float)
+    E = np.asarray(E)
+    if not np.all(np.isfinite(K)) or np.max(E.real) >= 0:
+        raise ValueError(f"LQR design is not stabilising (closed-loop poles {E})")
+    L, Li = K[:, :3], K[:, 3:]
+    if cfg.antiwindup and cfg.kaw_per_s > 0:
+        Kaw = cfg.kaw_per_s * np.linalg.inv(Li)  # Li Kaw = kaw_per_s I (eq. 4.9, sign: command follows saturation)
+    else:
+        Kaw = np.zeros((2, 2))
+    Rf = cfg.feedforward_a * np.diag([-1.0, 0.0, -1.0])  # eq. 4.7
+    return LQDesign(L, Li, Kaw, Rf, Aa, Ba, E, m3, cfg)
+
+
+def saturate(u_cmd: np.ndarray, u_prev: np.ndarray, dt_s: float, limits: SurfaceLimits) -> np.ndarray:
+    """Apply the rate limit (relative to the previous saturated command
+    ``u_prev``, over ``dt_s``) and then the position limits to ``u_cmd`` [rad]."""
+    du = limits.rate_radps * dt_s
+    u = np.clip(u_cmd, u_prev - du, u_prev + du)
+    return np.clip(u, limits.lower_rad, limits.upper_rad)
+
+
+class LQLaw:
+    """The LQ DLC law as a :class:`dlc.laws.base.Law`.
+
+    Parameters
+    ----------
+    design : the :class:`LQDesign` from :func:`design_lq`
+    name : law name in the record
+
+    Attributes
+    ----------
+    invalid_count : updates with a non-finite measurement (commands held)
+    """
+
+    def __init__(self, design: LQDesign, name: str = "lq"):
+        if not isinstance(design, LQDesign):
+            raise ValueError(f"design must be an LQDesign from design_lq, got {type(design).__name__}")
+        self.design = design
+        self.config = design.config
+        self.name = name
+        self.rate_hz = float(self.config.rate_hz)
+        self.dt_s = 1.0 / self.rate_hz
+        self.stick = StickMapper(self.config.stick)
+        self.alpha_trim = MovingAverage(self.config.trim_alpha_window)
+        self.invalid_count = 0
+        self._engaged = False
+        self._zero_state()
+
+    def _zero_state(self):
+        self.xi = np.zeros(2)
+        self.u0 = np.zeros(2)
+        self.u_unsat = np.zeros(2)
+        self.u_sat = np.zeros(2)
+        self.theta0_rad = 0.0
+        self.gamma0_rad = 0.0
+        self.gamma_ref_rad = 0.0
+        self.x = np.zeros(3)
+
+    # -- Law protocol -------------------------------------------------------
+    def reset(self, meas: Measurement) -> None:
+        """Engage at ``meas``: θ₀, γ₀ and the surface positions become the
+        reference point; integrators are set for a bumpless engage."""
+        vals = (meas.alpha_rad, meas.q_radps, meas.theta_rad, meas.gamma_rad, meas.canard_rad, meas.elevator_rad)
+        if not all(math.isfinite(v) for v in vals):
+            raise ValueError(f"cannot engage the LQ law on a non-finite measurement: {vals}")
+        self._zero_state()
+        a_trim = meas.alpha_trim_rad if math.isfinite(meas.alpha_trim_rad) else meas.alpha_rad
+        self.alpha_trim.reset(a_trim)
+        self.stick = StickMapper(self.config.stick)
+        self.stick.reset(meas.gamma_rad)
+        self.theta0_rad = float(meas.theta_rad)
+        self.gamma0_rad = float(meas.gamma_rad)
+        self.gamma_ref_rad = float(meas.gamma_rad)
+        self.u0 = np.array([meas.canard_rad, meas.elevator_rad], dtype=float)
+        lim = self.config.limits
+        self.u0 = np.clip(self.u0, lim.lower_rad, lim.upper_rad)
+        x = np.array([meas.alpha_rad - a_trim, meas.q_radps, 0.0])
+        # bumpless: −L x − Li xi = 0 at engage
+        self.xi = -np.linalg.solve(self.design.Li, self.design.L @ x)
+        self.x = x
+        self.u_unsat = self.u0.copy()
+        self.u_sat = self.u0.copy()
+        self._engaged = True
+
+    def update(self, meas: Measurement, pilot: PilotInput) -> Commands:
+        """One step: stick → γ ref, integrate the errors (with anti-windup),
+        ū = u₀ − L (x + Rf r) − Li xi (eq. 4.5), saturate (rate, position)."""
+        if not self._engaged:
+            self.reset(meas)
+        d = self.design
+        vals = (meas.alpha_rad, meas.q_radps, meas.theta_rad, meas.gamma_rad)
+        if not all(math.isfinite(v) for v in vals):
+            self.invalid_count += 1
+            return self._commands()
+        a_trim = self.alpha_trim.update(meas.alpha_trim_rad)  # holds on NaN
+        self.gamma_ref_rad = self.stick.update(pilot.pitch_stick, self.dt_s)
+        # integrators, forward Euler with last step's saturation error (eq. 4.4, 4.9)
+        e = np.array([self.theta0_rad - meas.theta_rad, self.gamma_ref_rad - meas.gamma_rad])
+        self.xi = self.xi + self.dt_s * (e + d.Kaw @ (self.u_unsat - self.u_sat))
+        x = np.array([meas.alpha_rad - a_trim, meas.q_radps, meas.theta_rad - self.theta0_rad])
+        self.x = x
+        r_theta = 0.0
+        r_gamma = self.gamma_ref_rad - self.gamma0_rad  # deviation from γ at engage
+        r = np.array([r_theta - r_gamma, 0.0, r_theta])  # eq. 4.6: rα = rθ − rγ, rq = 0
+        u = self.u0 - d.L @ (x + d.Rf @ r) - d.Li @ self.xi  # eq. 4.5
+        if not np.all(np.isfinite(u)):
+            self.invalid_count += 1
+            return self._commands()
+        self.u_unsat = u
+        self.u_sat = saturate(u, self.u_sat, self.dt_s, self.config.limits)
+        return self._commands()
+
+    def _commands(self) -> Commands:
+        return Commands(canard_rad=float(self.u_sat[0]), elevator_rad=float(self.u_sat[1]))
+
+    def telemetry(self) -> dict:
+        """Flat dict for the record: references, unsaturated and saturated
+        commands, integrator states, the smoothed α_trim."""
+        return {
+            "lq_gamma_ref_rad": float(self.gamma_ref_rad),
+            "lq_theta_ref_rad": float(self.theta0_rad),
+            "lq_canard_unsat_rad": float(self.u_unsat[0]),
+            "lq_elevator_unsat_rad": float(self.u_unsat[1]),
+            "lq_canard_cmd_rad": float(self.u_sat[0]),
+            "lq_elevator_cmd_rad": float(self.u_sat[1]),
+            "lq_i_theta_rads": float(self.xi[0]),
+            "lq_i_gamma_rads": float(self.xi[1]),
+            "lq_alpha_trim_smooth_rad": float(self.alpha_trim.value),
+            "lq_dalpha_rad": float(self.x[0]),
+        }
