@@ -1,0 +1,1 @@
+"""The JSBSim aircraft generator: tables, aerodynamics, FCS, engine, assembly."""
