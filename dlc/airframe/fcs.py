@@ -1,0 +1,509 @@
+"""Generator of ``aircraft/admire/Systems/admire-fcs.xml``: sensors, the
+conventional ADMIRE 4.1 fly-by-wire law, the external-law interface and the
+surface/throttle actuators (docs/FCS.md, docs/interface.md, docs/fcs.md).
+
+The system file is one JSBSim ``<system>`` with one ``<channel>`` per concern:
+
+1. ``pilot``      – normalised inceptors -> ADMIRE stick forces (FCS.md §2.1, §3)
+2. ``sensors``    – ADMIRE sensor filters and sensed Mach (FCS.md §5)
+3. ``schedules``  – gain / trim schedules on sensed (Mach, altitude) (FCS.md §2–§3)
+4. ``longitudinal`` – α-limiter, pitch-rate / nz law, shared integrator (FCS.md §2)
+5. ``lateral``    – roll-rate command, β / β̇ / ARI yaw channel (FCS.md §3)
+6. ``allocation`` – control selector + u0 trim inputs, 20 ms computer delay (FCS.md §2.8)
+7. ``mux``        – external-law interface: engaged commands replace the law's
+8. ``actuators``  – position clamp -> rate limit -> 1st-order lag for every surface,
+                    throttle clamp -> 2 s engine lag (FCS.md §6, BUILDUP §8–§9)
+
+Conventions: the law works in rad and rad/s (as ADMIRE); every interface
+property is in degrees (``*-deg``). Canard and elevon deflections are
+positive trailing edge down, the rudder positive trailing edge left.
+
+The pitch integrator is an explicit accumulator ``I += dt·İ`` with
+``dt = simulation/dt``: it does not move while JSBSim's integration is
+suspended (trim, ``run_ic``). While ``fcs/ext/pitch-engage`` is 1 it tracks
+the value that makes the conventional symmetric canard/elevator command equal
+the external one in least squares (bumpless hand-back, no wind-up); on the
+ground (``gear/wow``) it decays with a 1 s time constant.
+"""
+
+from __future__ import annotations
+
+import json
+import math
+from dataclasses import dataclass
+from pathlib import Path
+
+from dlc import paths
+
+SYSTEM_NAME = "admire-fcs"
+
+#: surface limits of docs/interface.md (deg, deg/s); thesis values for canard/elevons
+SURFACE_LIMITS = {
+    # name: (min_deg, max_deg, rate_dps)
+    "canard": (-50.0, 25.0, 56.0),
+    "elevon": (-28.72, 28.72, 56.0),
+    "rudder": (-30.0, 30.0, 100.0),
+    "le-flap": (-10.0, 30.0, 10.0),
+}
+ACTUATOR_TIME_CONSTANT_S = 0.05
+ENGINE_LAG_S = 2.0
+G0 = 9.80665
+
+
+@dataclass(frozen=True)
+class FcsConfig:
+    """Options of the generated conventional law.
+
+    Attributes
+    ----------
+    variant : str
+        ``"plain"`` (FCS.md "variant B", the reference: all multipliers 1) or
+        ``"A"`` (``admire_sim.mdl`` multipliers, FCS.md §0).
+    ari_sign : float
+        Sign of the aileron-rudder interconnect term in the yaw channel,
+        +1 (variant B) or −1 (variant A).
+    computer_delay_s : float
+        Transport delay on the conventional law's surface commands, s
+        (ADMIRE: 0.02; JSBSim quantises it to whole frames). 0 disables it.
+    integrator_ground_tau_s : float
+        Time constant, s, with which the pitch integrator decays to 0 while
+        ``gear/wow`` is set (ADMIRE has no ground logic).
+    """
+
+    variant: str = "plain"
+    ari_sign: float = 1.0
+    computer_delay_s: float = 0.02
+    integrator_ground_tau_s: float = 1.0
+
+    def __post_init__(self):
+        if self.variant not in ("plain", "A"):
+            raise ValueError(f"FcsConfig.variant must be 'plain' or 'A', got {self.variant!r}")
+        if self.ari_sign not in (1.0, -1.0):
+            raise ValueError(f"FcsConfig.ari_sign must be +1 or -1, got {self.ari_sign!r}")
+        if not 0.0 <= self.computer_delay_s <= 0.1:
+            raise ValueError(f"FcsConfig.computer_delay_s must be in [0, 0.1] s, got {self.computer_delay_s!r}")
+        if not self.integrator_ground_tau_s > 0:
+            raise ValueError(f"FcsConfig.integrator_ground_tau_s must be > 0 s, got {self.integrator_ground_tau_s!r}")
+
+    @property
+    def multipliers(self) -> dict:
+        """Gain multipliers of FCS.md §0 (c_p, c_i, nz: c_a, c_q, c_p', c_i'; dgbeta)."""
+        if self.variant == "plain":
+            return dict(cp=1.0, ci=1.0, nza=1.0, nzq=1.0, nzp=1.0, nzi=1.0, dgb=1.0)
+        return dict(cp=2.0, ci=0.25, nza=0.25, nzq=0.5, nzp=3.0, nzi=0.1, dgb=2.0)
+
+
+# --------------------------------------------------------------------------- XML helpers
+def _f(x: float) -> str:
+    s = f"{x:.10g}"
+    return "0" if s in ("-0", "0") else s
+
+
+def _p(name: str) -> str:
+    return f"<property>{name}</property>"
+
+
+def _v(x: float) -> str:
+    return f"<value>{_f(x)}</value>"
+
+
+def _fn(name: str, body: str, out: str, extra: str = "") -> str:
+    """An ``fcs_function`` component writing ``out``."""
+    return (
+        f'    <fcs_function name="{name}">\n'
+        f"      <function>\n        {body}\n      </function>\n{extra}"
+        f"      <output>{out}</output>\n    </fcs_function>\n"
+    )
+
+
+def _prod(*xs: str) -> str:
+    return "<product>" + "".join(xs) + "</product>"
+
+
+def _sum(*xs: str) -> str:
+    return "<sum>" + "".join(xs) + "</sum>"
+
+
+def _diff(a: str, b: str) -> str:
+    return "<difference>" + a + b + "</difference>"
+
+
+def _load(name: str) -> dict:
+    path = paths.source_data_dir() / "fcs_tables" / f"{name}.json"
+    if not path.is_file():
+        raise FileNotFoundError(f"FCS table file {name!r} missing: {path}")
+    with open(path, encoding="utf-8") as fh:
+        return json.load(fh)
+
+
+def _table2d(mach, alt, values_alt_mach, row="fcs/sens/mach", col="fcs/sens/h-m") -> str:
+    """2-D JSBSim table, row = Mach, column = altitude (json tables are [alt][mach])."""
+    lines = ["<table>", f'  <independentVar lookup="row">{row}</independentVar>',
+             f'  <independentVar lookup="column">{col}</independentVar>', "  <tableData>",
+             "            " + " ".join(_f(a) for a in alt)]
+    for j, m in enumerate(mach):
+        lines.append(f"    {_f(m)} " + " ".join(_f(values_alt_mach[i][j]) for i in range(len(alt))))
+    lines += ["  </tableData>", "</table>"]
+    return "\n        ".join(lines)
+
+
+def _table1d(x, y, prop) -> str:
+    lines = ["<table>", f'  <independentVar lookup="row">{prop}</independentVar>', "  <tableData>"]
+    lines += [f"    {_f(a)} {_f(b)}" for a, b in zip(x, y)]
+    lines += ["  </tableData>", "</table>"]
+    return "\n        ".join(lines)
+
+
+def _strictly_increasing(xs, ys, eps=1e-4):
+    """Offset repeated breakpoints of a step table by ``eps`` (JSBSim needs increasing axes)."""
+    out_x = []
+    for x in xs:
+        x = float(x)
+        if out_x and x <= out_x[-1]:
+            x = out_x[-1] + eps
+        out_x.append(x)
+    return out_x, list(ys)
+
+
+# --------------------------------------------------------------------------- channels
+def _pilot(misc: dict) -> str:
+    ps, rs, pd = misc["pitch_stick"], misc["roll_stick"], misc["pedal"]
+    fes_min, fes_max = ps["saturation_N"]
+    fas_max = rs["saturation_N"][1]
+    frp_max = pd["saturation_N"][1]
+    out = '  <channel name="pilot">\n'
+    # +1 = full push -> Fes = fes_min (-40 N); -1 = full pull -> +80 N (FCS.md §2.1)
+    out += _fn("pitch-stick-force", _table1d([-1.0, 0.0, 1.0], [fes_max, 0.0, fes_min], "fcs/elevator-cmd-norm"),
+               "fcs/conv/pitch-stick-force-N")
+    out += _fn("roll-stick-force", _prod(_p("fcs/aileron-cmd-norm"), _v(fas_max)), "fcs/conv/roll-stick-force-N",
+               f"      <clipto><min>{_f(-fas_max)}</min><max>{_f(fas_max)}</max></clipto>\n")
+    out += _fn("pedal-force", _prod(_p("fcs/rudder-cmd-norm"), _v(frp_max)), "fcs/conv/pedal-force-N",
+               f"      <clipto><min>{_f(-frp_max)}</min><max>{_f(frp_max)}</max></clipto>\n")
+    out += "  </channel>\n\n"
+    return out
+
+
+def _sensors(misc: dict) -> str:
+    s = misc["sensors"]
+    del s  # coefficients below are those of fcs_misc.json "sensors" (FCS.md §5)
+    out = '  <channel name="sensors">\n'
+    air = [("alpha", "aero/alpha-rad", "fcs/sens/alpha-rad"),
+           ("beta", "aero/beta-rad", "fcs/sens/beta-rad"),
+           ("h", "position/h-sl-meters", "fcs/sens/h-m")]
+    for n, src, dst in air:
+        out += (f'    <lag_filter name="sens-{n}">\n      <input>{src}</input>\n      <c1>50</c1>\n'
+                f"      <output>{dst}</output>\n    </lag_filter>\n")
+    out += _fn("vt-mps", _prod(_p("velocities/vt-fps"), _v(0.3048)), "fcs/sens/vt-raw-mps")
+    out += ('    <lag_filter name="sens-vt">\n      <input>fcs/sens/vt-raw-mps</input>\n      <c1>50</c1>\n'
+            "      <output>fcs/sens/vt-mps</output>\n    </lag_filter>\n")
+    # inertial: (1.903e-4 s^2 + 5.346e-3 s + 1)/(4.942e-4 s^2 + 3.082e-2 s + 1)
+    inertial = [("p", "velocities/p-rad_sec", "fcs/sens/p-radps"),
+                ("q", "velocities/q-rad_sec", "fcs/sens/q-radps"),
+                ("r", "velocities/r-rad_sec", "fcs/sens/r-radps"),
+                ("nz", "accelerations/Nz", "fcs/sens/nz-g")]
+    for n, src, dst in inertial:
+        out += (f'    <second_order_filter name="sens-{n}">\n      <input>{src}</input>\n'
+                "      <c1>1.903e-4</c1><c2>5.346e-3</c2><c3>1</c3>\n"
+                "      <c4>4.942e-4</c4><c5>3.082e-2</c5><c6>1</c6>\n"
+                f"      <output>{dst}</output>\n    </second_order_filter>\n")
+    for n, src, dst in [("theta", "attitude/theta-rad", "fcs/sens/theta-rad"),
+                        ("phi", "attitude/phi-rad", "fcs/sens/phi-rad")]:
+        out += (f'    <second_order_filter name="sens-{n}">\n      <input>{src}</input>\n'
+                "      <c1>0</c1><c2>0</c2><c3>1</c3>\n"
+                "      <c4>1.04e-3</c4><c5>3.23e-2</c5><c6>1</c6>\n"
+                f"      <output>{dst}</output>\n    </second_order_filter>\n")
+    # sensed Mach: ISA troposphere from sensed h (R = 287.05287, kappa = 1.4) (FCS.md §5)
+    a_expr = ("<sqrt>" + _prod(_v(1.4 * 287.05287),
+                               _diff(_v(288.15), _prod(_v(0.0065), "<min>" + _p("fcs/sens/h-m") + _v(11000.0) + "</min>")))
+              + "</sqrt>")
+    out += _fn("sens-mach", "<quotient>" + _p("fcs/sens/vt-mps") + a_expr + "</quotient>", "fcs/sens/mach")
+    out += "  </channel>\n\n"
+    return out
+
+
+def _schedules() -> str:
+    qm = _load("long_qmode_gains")
+    nz = _load("long_nz_gains")
+    lat = _load("lateral_gains")
+    sel = _load("control_selector")
+    u0 = _load("trim_inputs_u0")
+    x0 = _load("trim_states_x0")
+    misc = _load("fcs_misc")
+    out = '  <channel name="schedules">\n'
+    for key in ("kalfa", "kq", "kp", "ki"):
+        out += _fn(f"sched-{key}", _table2d(qm["axes"]["mach"], qm["axes"]["altitude_m"], qm["tables"][key]),
+                   f"fcs/conv/sched/{key}")
+    for key in ("nz_alpha", "nz_q", "nz_p", "nz_i"):
+        out += _fn(f"sched-{key}", _table2d(nz["axes"]["mach"], nz["axes"]["altitude_m"], nz["tables"][key]),
+                   f"fcs/conv/sched/{key.replace('_', '-')}")
+    for key in ("fg", "groll", "gari", "gbeta", "dgbeta"):
+        out += _fn(f"sched-{key}", _table2d(lat["axes"]["mach"], lat["axes"]["altitude_m"], lat["tables"][key]),
+                   f"fcs/conv/sched/{key}")
+    out += _fn("sched-qc", _table2d(sel["axes"]["mach"], sel["axes"]["altitude_m"], sel["pitch_to_each_canard"]),
+               "fcs/conv/sched/pitch-to-canard")
+    out += _fn("sched-qe", _table2d(sel["axes"]["mach"], sel["axes"]["altitude_m"], sel["pitch_to_each_elevon"]),
+               "fcs/conv/sched/pitch-to-elevon")
+    out += _fn("sched-u0-canard", _table2d(u0["axes"]["mach"], u0["axes"]["altitude_m"], u0["tables"]["canard_each"]),
+               "fcs/conv/sched/u0-canard-rad")
+    out += _fn("sched-u0-elevon", _table2d(u0["axes"]["mach"], u0["axes"]["altitude_m"], u0["tables"]["elevon_each"]),
+               "fcs/conv/sched/u0-elevon-rad")
+    out += _fn("sched-u0-throttle", _table2d(u0["axes"]["mach"], u0["axes"]["altitude_m"], u0["tables"]["throttle"]),
+               "fcs/conv/sched/u0-throttle-norm")
+    out += _fn("sched-alpha-trim", _table2d(x0["axes"]["mach"], x0["axes"]["altitude_m"], x0["tables"]["alpha_trim"]),
+               "fcs/conv/alpha-trim-rad")
+    out += _fn("alpha-trim-deg", _prod(_p("fcs/conv/alpha-trim-rad"), _v(180.0 / math.pi)), "fcs/conv/alpha-trim-deg")
+    mb = misc["mode_blend"]
+    out += _fn("sched-wq", _table1d(mb["mach"], mb["weight_pitch_rate_mode"], "fcs/sens/mach"), "fcs/conv/sched/w-q")
+    al = misc["alpha_limiter"]
+    xs, ys = _strictly_increasing(al["mach"], al["alpha_max_deg"])
+    out += _fn("sched-alpha-max", _table1d(xs, [math.radians(y) for y in ys], "fcs/sens/mach"),
+               "fcs/conv/sched/alpha-max-rad")
+    xs, ys = _strictly_increasing(al["mach_neg"], al["alpha_min_deg"])
+    out += _fn("sched-alpha-min", _table1d(xs, [math.radians(y) for y in ys], "fcs/sens/mach"),
+               "fcs/conv/sched/alpha-min-rad")
+    out += "  </channel>\n\n"
+    return out
+
+
+def _longitudinal(cfg: FcsConfig, misc: dict) -> str:
+    m = cfg.multipliers
+    ps = misc["pitch_stick"]
+    kq_stick = math.radians(ps["q_mode_gradient_deg_per_s_per_N"])  # rad/s per N
+    knz_stick = ps["nz_mode_gradient_g_per_N"]
+    S = "fcs/sens/"
+    C = "fcs/conv/"
+    out = '  <channel name="longitudinal">\n'
+    out += _fn("dalpha", _diff(_p(S + "alpha-rad"), _p(C + "alpha-trim-rad")), C + "dalpha-rad")
+    out += _fn("q-stick", _prod(_p(C + "pitch-stick-force-N"), _v(kq_stick)), C + "q-stick-radps")
+    # alpha-dot = 0 pitch rate (FCS.md §2.6)
+    q_hold = _sum(
+        _prod(_sum(_prod(_p(S + "p-radps"), f"<cos>{_p(S + 'alpha-rad')}</cos>"),
+                   _prod(_p(S + "r-radps"), f"<sin>{_p(S + 'alpha-rad')}</sin>")),
+              f"<tan>{_p(S + 'beta-rad')}</tan>"),
+        "<quotient>" + _prod(_diff(_p(S + "nz-g"), _prod(f"<cos>{_p(S + 'theta-rad')}</cos>", f"<cos>{_p(S + 'phi-rad')}</cos>")),
+                             _v(G0), f"<cos>{_p(S + 'alpha-rad')}</cos>")
+        + _prod("<max>" + _p(S + "vt-mps") + _v(10.0) + "</max>", f"<cos>{_p(S + 'beta-rad')}</cos>") + "</quotient>")
+    out += _fn("q-hold", q_hold, C + "q-hold-radps")
+    lim = ("<ifthen><ge>" + _p(S + "alpha-rad") + _p(C + "sched/alpha-max-rad") + "</ge>"
+           + "<min>" + _p(C + "q-stick-radps") + _p(C + "q-hold-radps") + "</min>"
+           + "<ifthen><le>" + _p(S + "alpha-rad") + _p(C + "sched/alpha-min-rad") + "</le>"
+           + "<max>" + _p(C + "q-stick-radps") + _p(C + "q-hold-radps") + "</max>"
+           + _p(C + "q-stick-radps") + "</ifthen></ifthen>")
+    out += _fn("alpha-limiter", lim, C + "q-cmd-radps")
+    out += _fn("e-q", _diff(_p(C + "q-cmd-radps"), _p(S + "q-radps")), C + "e-q-radps")
+    # q mode, eq. FCS.md §2.3: u = -ka*da - kq*q - cp*kp*e_q; Idot = -ci*ki*e_q
+    uq_q = "<sum>" + "".join([
+        _prod(_v(-1.0), _p(C + "sched/kalfa"), _p(C + "dalpha-rad")),
+        _prod(_v(-1.0), _p(C + "sched/kq"), _p(S + "q-radps")),
+        _prod(_v(-m["cp"]), _p(C + "sched/kp"), _p(C + "e-q-radps")),
+    ]) + "</sum>"
+    out += _fn("uq-qmode", uq_q, C + "uq-qmode-rad")
+    # nz mode, FCS.md §2.4
+    out += _fn("e-nz", _diff(_sum(_prod(_p(C + "pitch-stick-force-N"), _v(knz_stick)),
+                                  _prod(f"<cos>{_p(S + 'theta-rad')}</cos>", f"<cos>{_p(S + 'phi-rad')}</cos>")),
+                             _p(S + "nz-g")), C + "e-nz-g")
+    uq_nz = "<sum>" + "".join([
+        _prod(_v(-m["nza"]), _p(C + "sched/nz-alpha"), _p(C + "dalpha-rad")),
+        _prod(_v(-m["nzq"]), _p(C + "sched/nz-q"), _p(S + "q-radps")),
+        _prod(_v(-m["nzp"]), _p(C + "sched/nz-p"), _p(C + "e-nz-g")),
+    ]) + "</sum>"
+    out += _fn("uq-nzmode", uq_nz, C + "uq-nzmode-rad")
+    out += _fn("uq-prop", _sum(_prod(_p(C + "sched/w-q"), _p(C + "uq-qmode-rad")),
+                               _prod(_diff(_v(1.0), _p(C + "sched/w-q")), _p(C + "uq-nzmode-rad"))), C + "uq-prop-rad")
+    idot = _sum(_prod(_v(-m["ci"]), _p(C + "sched/w-q"), _p(C + "sched/ki"), _p(C + "e-q-radps")),
+                _prod(_v(-m["nzi"]), _diff(_v(1.0), _p(C + "sched/w-q")), _p(C + "sched/nz-i"), _p(C + "e-nz-g")))
+    out += _fn("integrator-rate", idot, C + "integrator-rate")
+    # tracking target: least-squares u_q giving the external symmetric commands (FCS.md §9)
+    qc, qe = _p(C + "sched/pitch-to-canard"), _p(C + "sched/pitch-to-elevon")
+    target_uq = ("<quotient>" + _sum(
+        _prod(qc, _diff(_prod(_p("fcs/ext/canard-cmd-deg"), _v(math.pi / 180.0)), _p(C + "sched/u0-canard-rad"))),
+        _prod(qe, _diff(_prod(_p("fcs/ext/elevator-cmd-deg"), _v(math.pi / 180.0)), _p(C + "sched/u0-elevon-rad"))))
+        + _sum(_prod(qc, qc), _prod(qe, qe)) + "</quotient>")
+    out += _fn("integrator-target", _diff(target_uq, _p(C + "uq-prop-rad")), C + "integrator-target-rad")
+    I = _p(C + "integrator-rad")
+    dt = _p("simulation/dt")
+    integ = ("<ifthen><ge>" + _p("fcs/ext/pitch-engage") + _v(0.5) + "</ge>"
+             + _p(C + "integrator-target-rad")
+             + "<ifthen><ge>" + _p("gear/wow") + _v(0.5) + "</ge>"
+             + _prod(I, _diff(_v(1.0), "<quotient>" + dt + _v(cfg.integrator_ground_tau_s) + "</quotient>"))
+             + _sum(I, _prod(dt, _p(C + "integrator-rate")))
+             + "</ifthen></ifthen>")
+    out += _fn("integrator", integ, C + "integrator-rad")
+    out += _fn("uq", _sum(_p(C + "uq-prop-rad"), I), C + "uq-rad")
+    out += "  </channel>\n\n"
+    return out
+
+
+def _lateral(cfg: FcsConfig, misc: dict) -> str:
+    m = cfg.multipliers
+    rs, pd = misc["roll_stick"], misc["pedal"]
+    kp_stick = math.radians(rs["gradient_deg_per_s_per_N"])
+    tau = rs["command_lag_s"]
+    S = "fcs/sens/"
+    C = "fcs/conv/"
+    out = '  <channel name="lateral">\n'
+    out += _fn("p-cmd", _prod(_p(C + "roll-stick-force-N"), _v(kp_stick)), C + "p-cmd-radps")
+    out += (f'    <lag_filter name="p-ref">\n      <input>{C}p-cmd-radps</input>\n      <c1>{_f(1.0 / tau)}</c1>\n'
+            f"      <output>{C}p-ref-radps</output>\n    </lag_filter>\n")
+    out += _fn("up", _diff(_prod(_p(C + "sched/groll"), _diff(_p(C + "p-ref-radps"), _p(S + "p-radps"))),
+                           _prod(_p(C + "sched/fg"), _p(C + "p-cmd-radps"))), C + "up-rad")
+    out += _fn("beta-cmd", _table1d(pd["table_N"], [math.radians(b) for b in pd["beta_cmd_deg"]], C + "pedal-force-N"),
+               C + "beta-cmd-rad")
+    bdot = _sum(_prod(_p(S + "p-radps"), f"<sin>{_p(S + 'alpha-rad')}</sin>"),
+                _prod(_v(-1.0), _p(S + "r-radps"), f"<cos>{_p(S + 'alpha-rad')}</cos>"),
+                _prod("<quotient>" + _v(9.81) + "<max>" + _p(S + "vt-mps") + _v(10.0) + "</max></quotient>",
+                      f"<sin>{_p(S + 'phi-rad')}</sin>"))
+    out += _fn("beta-dot-est", bdot, C + "beta-dot-est-radps")
+    out += (f'    <washout_filter name="beta-dot-wo">\n      <input>{C}beta-dot-est-radps</input>\n      <c1>0.2</c1>\n'
+            f"      <output>{C}beta-dot-wo-radps</output>\n    </washout_filter>\n")
+    ub = _sum(_prod(_p(C + "sched/gbeta"), _diff(_p(C + "beta-cmd-rad"), _p(S + "beta-rad"))),
+              _prod(_v(-m["dgb"]), _p(C + "sched/dgbeta"), _p(C + "beta-dot-wo-radps")),
+              _prod(_v(cfg.ari_sign), _p(C + "sched/gari"), _p(C + "up-rad")))
+    out += _fn("ubeta", ub, C + "ubeta-rad")
+    out += "  </channel>\n\n"
+    return out
+
+
+def _allocation(cfg: FcsConfig) -> str:
+    C = "fcs/conv/"
+    r2d = 180.0 / math.pi
+    delay = (f'      <delay type="time">{_f(cfg.computer_delay_s)}</delay>\n' if cfg.computer_delay_s > 0 else "")
+    out = '  <channel name="allocation">\n'
+    out += _fn("conv-canard", _prod(_sum(_p(C + "sched/u0-canard-rad"), _prod(_p(C + "sched/pitch-to-canard"), _p(C + "uq-rad"))),
+                                    _v(r2d)), C + "canard-cmd-deg")
+    out += _fn("conv-elevator", _prod(_sum(_p(C + "sched/u0-elevon-rad"), _prod(_p(C + "sched/pitch-to-elevon"), _p(C + "uq-rad"))),
+                                      _v(r2d)), C + "elevator-cmd-deg")
+    out += _fn("conv-aileron", _prod(_v(0.5 * r2d), _p(C + "up-rad")), C + "aileron-cmd-deg")
+    out += _fn("conv-rudder", _prod(_v(0.5 * r2d), _p(C + "ubeta-rad")), C + "rudder-cmd-deg")
+    for n in ("canard", "elevator", "aileron", "rudder"):
+        out += (f'    <pure_gain name="conv-{n}-delayed">\n      <input>{C}{n}-cmd-deg</input>\n      <gain>1</gain>\n'
+                f"{delay}      <output>{C}{n}-cmd-delayed-deg</output>\n    </pure_gain>\n")
+    out += "  </channel>\n\n"
+    return out
+
+
+def _mux() -> str:
+    C = "fcs/conv/"
+    out = '  <channel name="mux">\n'
+    for n, eng in (("canard", "pitch"), ("elevator", "pitch"), ("aileron", "lateral"), ("rudder", "lateral")):
+        body = ("<ifthen><ge>" + _p(f"fcs/ext/{eng}-engage") + _v(0.5) + "</ge>"
+                + _p(f"fcs/ext/{n}-cmd-deg") + _p(f"{C}{n}-cmd-delayed-deg") + "</ifthen>")
+        out += _fn(f"mux-{n}", body, f"fcs/{n}-sym-cmd-deg" if n in ("canard", "elevator") else f"fcs/{n}-diff-cmd-deg")
+    # per-surface commands (FCS.md §2.8, §3: left elevons +u_p/2, right -u_p/2)
+    out += _fn("cmd-canard-left", _p("fcs/canard-sym-cmd-deg"), "fcs/canard-left-cmd-deg")
+    out += _fn("cmd-canard-right", _p("fcs/canard-sym-cmd-deg"), "fcs/canard-right-cmd-deg")
+    for side, sign in (("left", 1.0), ("right", -1.0)):
+        for pos in ("inner", "outer"):
+            out += _fn(f"cmd-elevon-{side}-{pos}",
+                       _sum(_p("fcs/elevator-sym-cmd-deg"), _prod(_v(sign), _p("fcs/aileron-diff-cmd-deg"))),
+                       f"fcs/elevon-{side}-{pos}-cmd-deg")
+    out += _fn("cmd-rudder", _p("fcs/rudder-diff-cmd-deg"), "fcs/rudder-cmd-deg")
+    out += _fn("cmd-throttle", "<ifthen><ge>" + _p("fcs/ext/throttle-engage") + _v(0.5) + "</ge>"
+               + _p("fcs/ext/throttle-cmd-norm") + _p("fcs/throttle-cmd-norm") + "</ifthen>",
+               "fcs/throttle-demand-norm", "      <clipto><min>0</min><max>1</max></clipto>\n")
+    out += "  </channel>\n\n"
+    return out
+
+
+def _actuator(surface: str, kind: str) -> str:
+    lo, hi, rate = SURFACE_LIMITS[kind]
+    clip = f"      <clipto><min>{_f(lo)}</min><max>{_f(hi)}</max></clipto>\n"
+    return (
+        f'    <pure_gain name="{surface}-clamp">\n      <input>fcs/{surface}-cmd-deg</input>\n      <gain>1</gain>\n'
+        f"{clip}      <output>fcs/{surface}-clamped-deg</output>\n    </pure_gain>\n"
+        f'    <actuator name="{surface}-rate">\n      <input>fcs/{surface}-clamped-deg</input>\n'
+        f"      <rate_limit>{_f(rate)}</rate_limit>\n      <output>fcs/{surface}-rate-deg</output>\n    </actuator>\n"
+        f'    <actuator name="{surface}-lag">\n      <input>fcs/{surface}-rate-deg</input>\n'
+        f"      <lag>{_f(1.0 / ACTUATOR_TIME_CONSTANT_S)}</lag>\n{clip}"
+        f"      <output>fcs/{surface}-pos-deg</output>\n    </actuator>\n"
+    )
+
+
+def _actuators() -> str:
+    out = '  <channel name="actuators">\n'
+    for s in ("canard-left", "canard-right"):
+        out += _actuator(s, "canard")
+    for s in ("elevon-left-inner", "elevon-left-outer", "elevon-right-inner", "elevon-right-outer"):
+        out += _actuator(s, "elevon")
+    out += _actuator("rudder", "rudder")
+    out += _actuator("le-flap", "le-flap")
+    out += _fn("canard-mean", _prod(_v(0.5), _sum(_p("fcs/canard-left-pos-deg"), _p("fcs/canard-right-pos-deg"))),
+               "fcs/canard-pos-deg")
+    out += _fn("elevator-mean", _prod(_v(0.25), _sum(*[_p(f"fcs/elevon-{s}-{p}-pos-deg") for s in ("left", "right")
+                                                        for p in ("inner", "outer")])), "fcs/elevator-pos-deg")
+    out += _fn("aileron-mean", _prod(_v(0.25), _sum(_p("fcs/elevon-left-inner-pos-deg"), _p("fcs/elevon-left-outer-pos-deg"),
+                                                    _prod(_v(-1.0), _p("fcs/elevon-right-inner-pos-deg")),
+                                                    _prod(_v(-1.0), _p("fcs/elevon-right-outer-pos-deg")))),
+               "fcs/aileron-pos-deg")
+    # engine: ADMIRE first-order throttle lag 1/(2 s + 1) (FCS.md §2.7, BUILDUP §9)
+    out += ('    <actuator name="throttle-lag">\n      <input>fcs/throttle-demand-norm</input>\n'
+            f"      <lag>{_f(1.0 / ENGINE_LAG_S)}</lag>\n      <clipto><min>0</min><max>1</max></clipto>\n"
+            "      <output>fcs/throttle-pos-norm</output>\n    </actuator>\n")
+    out += "  </channel>\n\n"
+    return out
+
+
+def _declarations() -> str:
+    names = [
+        ("fcs/ext/pitch-engage", 0), ("fcs/ext/canard-cmd-deg", 0), ("fcs/ext/elevator-cmd-deg", 0),
+        ("fcs/ext/lateral-engage", 0), ("fcs/ext/aileron-cmd-deg", 0), ("fcs/ext/rudder-cmd-deg", 0),
+        ("fcs/ext/throttle-engage", 0), ("fcs/ext/throttle-cmd-norm", 0),
+        ("fcs/le-flap-cmd-deg", 0), ("fcs/conv/integrator-rad", 0),
+    ]
+    return "".join(f'  <property value="{v}">{n}</property>\n' for n, v in names) + "\n"
+
+
+HEADER = """<?xml version="1.0"?>
+<!--
+  admire-fcs: GENERATED by dlc/airframe/fcs.py from aircraft/admire/data/fcs_tables/*.json.
+  Do not edit; run `python -m dlc.airframe` (or dlc.airframe.fcs.write) instead.
+
+  ADMIRE 4.1 conventional fly-by-wire law ({variant} variant, docs/FCS.md), the
+  external-law interface (docs/interface.md) and the actuators.
+  Pilot inputs: fcs/elevator-cmd-norm (+1 = full push), fcs/aileron-cmd-norm,
+  fcs/rudder-cmd-norm (+1 = nose right), fcs/throttle-cmd-norm (direct throttle:
+  ADMIRE's speed hold is not implemented, see docs/fcs.md).
+  External law: fcs/ext/pitch-engage = 1 replaces the symmetric canard/elevator
+  commands by fcs/ext/canard-cmd-deg / fcs/ext/elevator-cmd-deg ahead of the
+  actuators (limits still apply); likewise lateral-engage and throttle-engage.
+  While pitch-engage = 1 the law's integrator tracks the external command.
+  Actuators: clamp -> rate limit -> first-order lag 0.05 s (ADMIRE order).
+  Positive deflection = trailing edge down (rudder: trailing edge left).
+  Aerodata and FCS data: Saab / FOI ADMIRE 4.1, see data/NOTICE.txt.
+-->
+"""
+
+
+def fcs_xml(config: FcsConfig = FcsConfig()) -> str:
+    """The complete ``admire-fcs.xml`` text for ``config``."""
+    misc = _load("fcs_misc")
+    body = (_declarations() + _pilot(misc) + _sensors(misc) + _schedules() + _longitudinal(config, misc)
+            + _lateral(config, misc) + _allocation(config) + _mux() + _actuators())
+    return HEADER.format(variant=config.variant) + f'<system name="{SYSTEM_NAME}">\n\n' + body + "</system>\n"
+
+
+def write(out_dir: Path, config: FcsConfig = FcsConfig()) -> list[Path]:
+    """Write ``<out_dir>/Systems/admire-fcs.xml``.
+
+    Parameters
+    ----------
+    out_dir : Path
+        The aircraft folder (``aircraft/admire``).
+    config : FcsConfig
+        Law options (default: the plain ADMIRE variant).
+
+    Returns
+    -------
+    list of Path
+        The files written.
+    """
+    out_dir = Path(out_dir)
+    path = out_dir / "Systems" / f"{SYSTEM_NAME}.xml"
+    path.parent.mkdir(parents=True, exist_ok=True)
+    path.write_text(fcs_xml(config), encoding="utf-8")
+    return [path]
+
+
+if __name__ == "__main__":  # pragma: no cover
+    for p in write(paths.source_data_dir().parent):
+        print(p)
