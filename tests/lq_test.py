@@ -1,0 +1,179 @@
+"""LQ DLC law on the linear model of BUILDUP §12 (no JSBSim)."""
+
+import dataclasses
+import math
+
+import numpy as np
+import pytest
+
+from dlc.analysis.linear_sim import LinearTrim, measurement_from_linear, simulate_linear
+from dlc.analysis.step_metrics import step_metrics
+from dlc.laws.base import Commands, Law, PilotInput
+from dlc.laws.lq import LQConfig, LQLaw, SurfaceLimits, design_lq, design_model, saturate
+from dlc.linear_model import LinearModel
+from dlc.pilot.stick import StickConfig
+
+A = [[-0.8378, 0.9704], [3.5242, -0.8461]]
+B = [[-0.0191, -0.3236], [3.3765, -6.9129]]
+MODEL = LinearModel(A, B, ("alpha_rad", "q_radps"), ("canard_rad", "elevator_rad"))
+
+
+def fly(cfg=None, stick=1.0, t_on=1.0, t_off=None, duration=12.0, **kw):
+    cfg = cfg or LQConfig()
+    d = design_lq(MODEL, cfg)
+    law = LQLaw(d)
+
+    def pilot(t):
+        on = t >= t_on and (t_off is None or t < t_off)
+        return PilotInput(pitch_stick=stick if on else 0.0)
+
+    return d, law, simulate_linear(d.model, law, pilot, duration, limits=cfg.limits, **kw)
+
+
+def test_law_protocol_and_design_shapes():
+    d = design_lq(MODEL)
+    law = LQLaw(d)
+    assert isinstance(law, Law)
+    assert law.rate_hz == 120.0
+    assert d.L.shape == (2, 3) and d.Li.shape == (2, 2) and d.Kaw.shape == (2, 2)
+    # θ appended as θ̇ = q when the model has only α, q
+    m3 = design_model(MODEL)
+    assert m3.state_names == ("alpha_rad", "q_radps", "theta_rad")
+    assert m3.A[2, 1] == 1.0 and np.all(m3.B[2] == 0)
+
+
+def test_closed_loop_stable_and_open_loop_unstable():
+    d = design_lq(MODEL)
+    assert np.max(MODEL.eigenvalues().real) > 0  # statically unstable airframe
+    assert np.max(d.closed_loop_poles.real) < 0
+    Acl = d.A_aug - d.B_aug @ d.K
+    assert np.allclose(np.sort_complex(np.linalg.eigvals(Acl)), np.sort_complex(d.closed_loop_poles), atol=1e-6)
+
+
+def test_integrators_remove_steady_error_and_hold_theta():
+    d, law, r = fly(duration=15.0)
+    g = np.degrees(r["gamma_rad"] - r["gamma_rad"][0])
+    dth = np.degrees(r["theta_rad"] - r["theta_rad"][0])
+    assert abs(g[-1] - 3.0) < 0.01  # integrators: no steady error in γ
+    assert abs(dth[-1]) < 0.01  # nor in θ
+    # DLC: γ moves by α, θ (nearly) constant
+    assert np.max(np.abs(dth)) < 0.5
+
+
+def test_integrators_carry_the_steady_state():
+    """At the new steady state the surfaces sit off trim (direct lift at
+    constant θ) and the integrators hold them there (eq. 4.1)."""
+    _, law, r = fly(duration=15.0)
+    assert abs(r["canard_rad"][-1] - r["canard_rad"][0]) > math.radians(1.0)
+    assert abs(r["lq_i_gamma_rads"][-1] - r["lq_i_gamma_rads"][0]) > 1e-3
+
+
+def test_feedforward_speeds_up():
+    base = LQConfig()
+    _, _, r_ff = fly(base)
+    _, _, r_no = fly(dataclasses.replace(base, feedforward_a=0.0))
+    m_ff = step_metrics(r_ff["t_s"], np.degrees(r_ff["gamma_rad"]), 1.0, final=3.0)
+    m_no = step_metrics(r_no["t_s"], np.degrees(r_no["gamma_rad"]), 1.0, final=3.0)
+    assert m_ff.tau_s < m_no.tau_s
+
+
+def test_antiwindup_sign_command_follows_saturation():
+    """A canard-saturating step (canard limited to ±18°, the full step needs
+    about 22°): with anti-windup the unsaturated command stays near the
+    saturated one; without, it winds up and γ overshoots (thesis fig. 5.28 vs 5.29)."""
+    lim = SurfaceLimits(canard_min_deg=-18.0, canard_max_deg=18.0)
+    cfg = LQConfig(limits=lim)
+    d, _, r_aw = fly(cfg, t_on=1.0, t_off=6.0, duration=12.0)
+    # Li Kaw is positive definite: the feedback drives ū towards ū_sat
+    assert np.all(np.linalg.eigvals(d.Li @ d.Kaw).real > 0)
+    _, _, r_no = fly(dataclasses.replace(cfg, antiwindup=False), t_on=1.0, t_off=6.0, duration=12.0)
+    t = r_aw["t_s"]
+    held = (t > 2.0) & (t < 6.0)  # after the rate-limited transient, stick held
+
+    def gap(r):
+        return np.mean(np.abs(r["lq_canard_unsat_rad"] - r["lq_canard_cmd_rad"])[held])
+
+    assert gap(r_no) > 5 * gap(r_aw)
+    assert np.max(r_aw["canard_cmd_rad"]) <= math.radians(18.0) + 1e-12
+    assert np.max(r_aw["canard_cmd_rad"]) >= math.radians(18.0) - 1e-9  # it did saturate
+    g_aw = np.degrees(r_aw["gamma_rad"] - r_aw["gamma_rad"][0])
+    g_no = np.degrees(r_no["gamma_rad"] - r_no["gamma_rad"][0])
+    assert np.max(g_no) > 3.0 + 1.0  # windup: overshoot past the 3° reference
+    assert np.max(g_aw) < np.max(g_no) - 1.0
+
+
+def test_commands_within_limits_and_rate():
+    cfg = LQConfig()
+    for stick in (7 / 6, -1.0):
+        _, _, r = fly(cfg, stick=stick, duration=6.0)
+        c, e = r["canard_cmd_rad"], r["elevator_cmd_rad"]
+        lo, hi = cfg.limits.lower_rad, cfg.limits.upper_rad
+        assert np.all((c >= lo[0]) & (c <= hi[0])) and np.all((e >= lo[1]) & (e <= hi[1]))
+        rate = np.abs(np.diff(c)) * 120.0
+        assert np.max(rate) <= cfg.limits.rate_radps * (1 + 1e-9)
+
+
+def test_saturate_rate_then_position():
+    lim = SurfaceLimits()
+    u = saturate(np.array([1.0, -1.0]), np.zeros(2), 0.1, lim)
+    assert u == pytest.approx([math.radians(5.6), -math.radians(5.6)])
+    u = saturate(np.array([1.0, 0.0]), np.array([math.radians(24.0), 0.0]), 1.0, lim)
+    assert u[0] == pytest.approx(math.radians(25.0))
+
+
+def test_nan_measurement_holds_finite_commands():
+    d = design_lq(MODEL)
+    law = LQLaw(d)
+    trim = LinearTrim()
+    m0 = measurement_from_linear(0.0, np.zeros(3), np.array([0.0, trim.elevator_rad]), trim)
+    law.reset(m0)
+    c1 = law.update(m0, PilotInput(pitch_stick=1.0))
+    bad = dataclasses.replace(m0, alpha_rad=float("nan"), t_s=1 / 120)
+    c2 = law.update(bad, PilotInput(pitch_stick=1.0))
+    assert isinstance(c2, Commands)
+    assert c2 == c1 and math.isfinite(c2.canard_rad) and math.isfinite(c2.elevator_rad)
+    assert law.invalid_count == 1
+    # NaN α_trim is held by the moving average; NaN stick held by the stick mapper
+    c3 = law.update(dataclasses.replace(m0, alpha_trim_rad=float("nan")), PilotInput(pitch_stick=float("nan")))
+    assert math.isfinite(c3.canard_rad) and law.stick.invalid_count == 1
+    tel = law.telemetry()
+    assert all(math.isfinite(v) for v in tel.values())
+
+
+def test_bumpless_engage():
+    d = design_lq(MODEL)
+    law = LQLaw(d)
+    trim = LinearTrim()
+    surf = np.array([0.0, trim.elevator_rad])
+    # α_trim schedule 1° off the actual trim α: still no jump at engage
+    m0 = measurement_from_linear(0.0, np.zeros(3), surf, trim, alpha_trim_rad=trim.alpha_rad + math.radians(1.0))
+    law.reset(m0)
+    c = law.update(m0, PilotInput())
+    assert c.canard_rad == pytest.approx(surf[0], abs=1e-6)
+    assert c.elevator_rad == pytest.approx(surf[1], abs=1e-6)
+
+
+def test_setpoint_mode_overshoot_small():
+    cfg = LQConfig(stick=StickConfig(mode="setpoint"))
+    _, _, r = fly(cfg, t_on=1.0, t_off=3.0, duration=12.0)
+    m = step_metrics(r["t_s"], np.degrees(r["gamma_rad"]), 1.0, final=3.0)
+    assert m.overshoot_pct < 10.0
+    assert abs(np.degrees(r["gamma_rad"][-1] - r["gamma_rad"][0]) - 3.0) < 0.02
+
+
+@pytest.mark.parametrize(
+    "kw",
+    [dict(q_theta=-1.0), dict(r_canard=0.0), dict(feedforward_a=1.5), dict(kaw_per_s=-1.0),
+     dict(rate_hz=50.0), dict(trim_alpha_window=0), dict(q_alpha=float("nan"))],
+)
+def test_config_validation(kw):
+    with pytest.raises(ValueError) as e:
+        LQConfig(**kw)
+    assert next(iter(kw)) in str(e.value)
+
+
+def test_design_rejects_bad_model():
+    with pytest.raises(ValueError, match="canard_rad"):
+        design_lq(LinearModel(A, B, ("alpha_rad", "q_radps"), ("a", "b")))
+    with pytest.raises(ValueError, match="continuous"):
+        design_lq(MODEL.discretize(0.01))
