@@ -16,14 +16,16 @@ Outer loop (both laws) — the aim-point picture
 The pilot perceives the angle under which he sees the aim point below the
 horizon, compared with the glide-path angle::
 
-    ε = atan(h / max(d, d_min)) − γ_gs        [deg], positive = above the path
+    ε = (h − h_path(d)) / max(d, d_min)        [rad → deg], positive = above the path
     ε_db = sign(ε) · max(|ε| − dead band, 0)  (no correction inside the dead band)
     γ_cmd = −γ_gs − K · ε_db,  |γ_cmd + γ_gs| ≤ Δγ_max
 
-with h the height above the runway, d the distance to the aim point. Seen as
-a height error this is a gain K/d that rises as the runway gets closer, as a
-pilot's precision does; ``min_range_m`` bounds it (and handles d ≤ 0, past the
-aim point). What the pilot sees is delayed by ``delay_s`` (reaction time).
+with h the height above the runway, d the distance to the aim point and
+h_path(d) = d·tan γ_gs (for d > d_min this is the small-angle form of
+atan(h/d) − γ_gs, the angle under which the aim point is seen below the
+glide-path angle). Seen as a height error this is a gain K/d that rises as
+the runway gets closer, as a pilot's precision does; ``min_range_m`` bounds it
+(and handles d ≤ 0, past the aim point). What the pilot sees is delayed by ``delay_s`` (reaction time).
 
 Neuromuscular lag and remnant
 -----------------------------
@@ -82,9 +84,9 @@ class PilotConfig:
     ----------
     delay_s : reaction delay on everything the pilot perceives [s], 0 … 1.5 (0.3)
     gain : glide-path gain K, Δγ demand per degree of aim-point angle error
-        [deg/deg], 0 … 10 (1.0)
-    min_range_m : floor of the aim-point distance in the angle error [m], 50 … 5000 (500)
-    dead_band_deg : angle error the pilot ignores [deg], 0 … 1 (0.03, ≈ 0.5 m at 1 km)
+        [deg/deg], 0 … 10 (3)
+    min_range_m : floor of the aim-point distance in the angle error [m], 50 … 5000 (300)
+    dead_band_deg : angle error the pilot ignores [deg], 0 … 1 (0.02: 0.35 m at 1 km, 0.1 m inside 300 m)
     max_delta_gamma_deg : largest Δγ the pilot demands [deg], 0.1 … 3.5 (3, full delta-mode stick)
     remnant_sd : standard deviation of the stick remnant [stick units], 0 … 0.3 (0.01)
     neuromuscular_lag_s : first-order stick lag [s], 0.01 … 1 (0.1)
@@ -100,9 +102,9 @@ class PilotConfig:
     """
 
     delay_s: float = field(default=0.3, metadata=_rng(0.0, 1.5))
-    gain: float = field(default=1.0, metadata=_rng(0.0, 10.0))
-    min_range_m: float = field(default=500.0, metadata=_rng(50.0, 5000.0))
-    dead_band_deg: float = field(default=0.03, metadata=_rng(0.0, 1.0))
+    gain: float = field(default=3.0, metadata=_rng(0.0, 10.0))
+    min_range_m: float = field(default=300.0, metadata=_rng(50.0, 5000.0))
+    dead_band_deg: float = field(default=0.02, metadata=_rng(0.0, 1.0))
     max_delta_gamma_deg: float = field(default=3.0, metadata=_rng(0.1, 3.5))
     remnant_sd: float = field(default=0.01, metadata=_rng(0.0, 0.3))
     neuromuscular_lag_s: float = field(default=0.1, metadata=_rng(0.01, 1.0))
@@ -197,7 +199,7 @@ class PilotModel:
         along, across = g.to_runway(meas.north_m, meas.east_m)
         h = float(g.height_m(meas.altitude_m))
         d = max(-along, self.config.min_range_m)
-        eps = math.degrees(math.atan2(h, d)) - g.glide_slope_deg
+        eps = math.degrees((h - float(g.path_height_m(along))) / d)  # ≈ aim-point angle error
         return (eps, math.degrees(meas.gamma_rad), math.degrees(meas.q_radps), across,
                 math.degrees(meas.track_rad), math.degrees(meas.phi_rad), math.degrees(meas.p_radps))
 

@@ -1,0 +1,94 @@
+"""The study runner with fake run functions: resume, failures, executors."""
+
+import csv
+import os
+
+import numpy as np
+import pytest
+
+from dlc.study import runner
+from dlc.study.scenario import Scenario
+
+
+CALLS_FILE_ENV = "DLC_RUNNER_TEST_CALLS"
+
+
+def fake_run(scenario, law, seed):
+    """Deterministic fake: records the call in a file (works across processes)."""
+    with open(os.environ[CALLS_FILE_ENV], "a") as fh:
+        fh.write(f"{law}:{seed}\n")
+    if law == "mpc" and seed == 2:
+        raise RuntimeError("solver exploded")
+    return {"status": "ok", "reason": "", "touchdown": True, "touchdown_along_m": float(seed), "touchdown_across_m": 0.5,
+            "sink_rate_mps": 5.0, "gamma_rms_deg": 0.1, "stick_inputs": seed,
+            "_trace": {"t_s": np.arange(3.0), "altitude_m": np.array([3.0, 2.0, 1.0])}}
+
+
+def calls(path):
+    return open(path).read().split() if os.path.exists(path) else []
+
+
+@pytest.fixture
+def env(tmp_path, monkeypatch):
+    f = tmp_path / "calls.txt"
+    monkeypatch.setenv(CALLS_FILE_ENV, str(f))
+    return tmp_path, f
+
+
+@pytest.mark.parametrize("workers", [0, 2])
+def test_failure_recorded_study_continues_and_resume_skips_done(env, workers):
+    out, callfile = env
+    sc = Scenario(name="t", laws=("lq", "mpc"), seeds=(1, 2, 3))
+    runs = runner.plan([sc])
+    rows = runner.run_study(runs, out, workers=workers, run_fn=fake_run, progress=False)
+    assert len(rows) == 6 and len(calls(callfile)) == 6
+    bad = [r for r in rows if r["status"] != "ok"]
+    assert len(bad) == 1 and bad[0]["law"] == "mpc" and bad[0]["seed"] == "2"
+    assert "solver exploded" in bad[0]["reason"]
+    # traces were written for the good runs
+    good = [r for r in rows if r["status"] == "ok"]
+    assert all(runner.trace_path(out, r["key"]).exists() for r in good)
+    # rerun: nothing to do
+    rows2 = runner.run_study(runs, out, workers=workers, run_fn=fake_run, progress=False)
+    assert len(calls(callfile)) == 6 and len(rows2) == 6
+    # a partially finished file: drop two rows, rerun does exactly those
+    p = out / "results.csv"
+    lines = p.read_text().splitlines()
+    p.write_text("\n".join(lines[:-2]) + "\n")
+    runner.run_study(runs, out, workers=workers, run_fn=fake_run, progress=False)
+    assert len(calls(callfile)) == 8
+    # retry_failed reruns only the failed one
+    runner.run_study(runs, out, workers=workers, run_fn=fake_run, progress=False, retry_failed=True)
+    assert len(calls(callfile)) == 9 and calls(callfile)[-1] == "mpc:2"
+
+
+def test_key_depends_on_scenario_content_law_and_seed():
+    a = Scenario(name="a", seeds=(1,))
+    b = Scenario(name="b", seeds=(1, 2), description="other text")  # same content
+    c = a.replace(duration_s=123.0)
+    assert runner.run_key(a, "lq", 1) == runner.run_key(b, "lq", 1)
+    assert runner.run_key(a, "lq", 1) != runner.run_key(c, "lq", 1)
+    assert runner.run_key(a, "lq", 1) != runner.run_key(a, "mpc", 1)
+    assert runner.run_key(a, "lq", 1) != runner.run_key(a, "lq", 2)
+
+
+def test_csv_incremental_and_well_formed(env):
+    out, _ = env
+    sc = Scenario(name="t", laws=("lq",), seeds=(1, 2))
+    runner.run_study(runner.plan([sc]), out, workers=0, run_fn=fake_run, progress=False)
+    with open(out / "results.csv", newline="") as fh:
+        r = list(csv.reader(fh))
+    assert tuple(r[0]) == runner.COLUMNS and len(r) == 3
+    assert all(len(x) == len(runner.COLUMNS) for x in r)
+
+
+def test_real_run_one_never_raises_on_a_broken_law(monkeypatch):
+    # an unknown law name: run_one returns a failed row naming the problem
+    sc = Scenario(name="t", laws=("lq",), seeds=(1,))
+    row = runner.run_one(sc, "no_such_law", 1)
+    assert row["status"] == "failed" and "no_such_law" in row["reason"]
+
+
+def test_bad_workers_rejected():
+    with pytest.raises(ValueError, match="workers"):
+        runner.make_executor(-1)
