@@ -141,6 +141,7 @@ IC_TERRAIN_FT = Prop("ic/terrain-elevation-ft", "ft", "rw", "terrain elevation")
 IC_VT_FPS = Prop("ic/vt-fps", "ft/s", "rw", "initial true airspeed")
 IC_GAMMA_DEG = Prop("ic/gamma-deg", "deg", "rw", "initial flight-path angle")
 IC_ALPHA_DEG = Prop("ic/alpha-deg", "deg", "rw", "initial angle of attack")
+IC_THETA_DEG = Prop("ic/theta-deg", "deg", "rw", "initial pitch attitude (setting it keeps alpha, changes gamma)")
 IC_BETA_DEG = Prop("ic/beta-deg", "deg", "rw", "initial sideslip")
 IC_PHI_DEG = Prop("ic/phi-deg", "deg", "rw", "initial bank")
 IC_PSI_DEG = Prop("ic/psi-true-deg", "deg", "rw", "initial true heading")
@@ -150,7 +151,7 @@ IC_P = Prop("ic/p-rad_sec", "rad/s", "rw", "initial roll rate")
 IC_Q = Prop("ic/q-rad_sec", "rad/s", "rw", "initial pitch rate")
 IC_R = Prop("ic/r-rad_sec", "rad/s", "rw", "initial yaw rate")
 SET_RUNNING = Prop("propulsion/set-running", "-", "w", "-1: start every engine running")
-TANK_CONTENTS = tuple(Prop(f"propulsion/tank[{i}]/contents-lbs", "lb", "rw", f"fuel in tank {i}") for i in range(1))
+TANK_CONTENTS = tuple(Prop(f"propulsion/tank[{i}]/contents-lbs", "lb", "rw", f"fuel in tank {i}") for i in range(4))
 PROPAGATE_ENABLED = Prop("simulation/models/FGPropagate/enabled", "0/1", "rw", "0 freezes the state (trim aids)")
 
 # --------------------------------------------------------------------------- atmosphere / disturbances
@@ -205,6 +206,11 @@ class PropertyCatalogError(ValueError):
     """A property of the table is missing from (or read-only in) the loaded model."""
 
 
+def _norm(name: str) -> str:
+    """Catalogue form of a property name: an index ``[0]`` is implicit."""
+    return name.replace("[0]", "")
+
+
 def parse_catalog(entries) -> dict[str, str]:
     """Map ``name -> access`` ("R", "W", "RW") from JSBSim catalogue strings ``"name (RW)"``."""
     out = {}
@@ -233,9 +239,10 @@ def check_catalog(catalog, props=REQUIRED) -> None:
         Naming every property that is missing, and every property that the
         table writes but the model exposes read-only.
     """
-    cat = parse_catalog(catalog)
-    missing = [p.name for p in props if p.name not in cat]
-    readonly = [p.name for p in props if p.name in cat and "w" in p.access and "W" not in cat[p.name]]
+    # JSBSim lists the first of indexed nodes without "[0]" ("gear/unit/WOW" = "gear/unit[0]/WOW")
+    cat = {_norm(k): v for k, v in parse_catalog(catalog).items()}
+    missing = [p.name for p in props if _norm(p.name) not in cat]
+    readonly = [p.name for p in props if _norm(p.name) in cat and "w" in p.access and "W" not in cat[_norm(p.name)]]
     if missing or readonly:
         parts = []
         if missing:

@@ -57,6 +57,8 @@ BASE_RATE_HZ = 120
 DT_S = 1.0 / BASE_RATE_HZ
 
 MASS_CASES = ("full", "nominal", "light")
+#: internal fuel of each mass case [kg] (empty 7600 kg: 10000 / 9100 / 8400 kg, BUILDUP.md §7)
+FUEL_KG = {"full": 2400.0, "nominal": 1500.0, "light": 800.0}
 
 _DEG = math.pi / 180.0
 _RAD2DEG = 180.0 / math.pi
@@ -73,6 +75,39 @@ CMD_COLUMNS: tuple[str, ...] = tuple(f"cmd_{n}" for n in CMD_FIELDS)
 #: units of the columns whose names do not end in a unit suffix
 _UNITLESS = {"mach": "-", "weight_on_wheels": "0/1"}
 _UNIT_SUFFIXES = ("_s", "_rad", "_radps", "_mps", "_m", "_pa", "_g", "_norm", "_deg", "_dps", "_n", "_kg", "_hz", "_radps2")
+
+
+class _quiet:
+    """Silence C++ output on file descriptor 1 (JSBSim's start-up banner; errors stay on stderr)."""
+
+    def __enter__(self):
+        import sys
+
+        for f in (sys.stdout, sys.stderr):
+            try:
+                f.flush()
+            except Exception:
+                pass
+        self._saved = []
+        try:
+            null = os.open(os.devnull, os.O_WRONLY)
+            for fd in (1,):
+                self._saved.append((fd, os.dup(fd)))
+                os.dup2(null, fd)
+            os.close(null)
+        except OSError:
+            self._restore()
+        return self
+
+    def _restore(self):
+        for fd, saved in self._saved:
+            os.dup2(saved, fd)
+            os.close(saved)
+        self._saved = []
+
+    def __exit__(self, *exc):
+        self._restore()
+        return False
 
 
 class CommandError(RuntimeError):
@@ -253,10 +288,12 @@ class Simulator:
             jsbsim.FGJSBBase().debug_lvl = 0
         except Exception:  # pragma: no cover - older bindings
             pass
-        fdm = jsbsim.FGFDMExec(str(self.root), None)
-        fdm.set_debug_level(0)
-        fdm.set_dt(self.dt_s)
-        if not fdm.load_model(paths.AIRCRAFT_NAME):
+        with _quiet():
+            fdm = jsbsim.FGFDMExec(str(self.root), None)
+            fdm.set_debug_level(0)
+            fdm.set_dt(self.dt_s)
+            ok = fdm.load_model(paths.AIRCRAFT_NAME)
+        if not ok:
             raise RuntimeError(f"JSBSim could not load aircraft {paths.AIRCRAFT_NAME!r} from {self.root}")
         self.fdm = fdm
         self._fg_file = None
@@ -266,7 +303,7 @@ class Simulator:
         else:
             fdm.disable_output()
         self.catalog = tuple(fdm.get_property_catalog())
-        self._catalog_names = frozenset(P.parse_catalog(self.catalog))
+        self._catalog_names = frozenset(P._norm(k) for k in P.parse_catalog(self.catalog))
         if check_properties:
             P.check_catalog(self.catalog)
         self._pm = fdm.get_property_manager()
@@ -298,7 +335,7 @@ class Simulator:
         if n is None:
             if not isinstance(prop, P.Prop):
                 raise TypeError(f"expected a dlc.properties.Prop, got {prop!r}")
-            if prop.name not in self._catalog_names and not self._pm.hasNode(prop.name):
+            if P._norm(prop.name) not in self._catalog_names and not self._pm.hasNode(prop.name):
                 raise P.PropertyCatalogError(f"property {prop.name!r} is not in the aircraft's property catalogue")
             n = self._pm.get_node(prop.name)
             if n is None:
@@ -308,7 +345,7 @@ class Simulator:
 
     def has(self, prop: P.Prop) -> bool:
         """True if the loaded model has ``prop``."""
-        return prop.name in self._catalog_names or bool(self._pm.hasNode(prop.name))
+        return P._norm(prop.name) in self._catalog_names or bool(self._pm.hasNode(prop.name))
 
     def write(self, prop: P.Prop, value: float) -> None:
         """Write a property of :mod:`dlc.properties` (must be writable; value finite)."""
@@ -394,14 +431,14 @@ class Simulator:
         w(P.IC_GAMMA_DEG, ic.gamma_deg)
         self._apply_mass_case(ic.mass_case)
         w(P.GEAR_CMD_NORM, 1.0 if ic.gear_down else 0.0)
-        if self.has(P.GEAR_POS_RW):
-            w(P.GEAR_POS_RW, 1.0 if ic.gear_down else 0.0)
         if run_ic:
             self.run_ic()
 
     def _apply_mass_case(self, case: str) -> None:
-        if self.has(P.MASS_CASE):
-            self.write(P.MASS_CASE, float(MASS_CASES.index(case)))
+        """Fill the four equal fuel tanks for the mass case (aircraft/admire/admire.xml)."""
+        per_tank_lb = FUEL_KG[case] / len(P.TANK_CONTENTS) / P.LB_TO_KG
+        for p in P.TANK_CONTENTS:
+            self.write(p, per_tank_lb)
 
     def run_ic(self) -> None:
         """JSBSim ``run_ic`` and reset the flat-earth position origin."""

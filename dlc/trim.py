@@ -2,9 +2,11 @@
 
 Method
 ------
-The state is frozen (``simulation/models/FGPropagate/enabled`` = 0): JSBSim
-then computes forces, moments and the body accelerations ``udot``, ``wdot``,
-``qdot`` of a given state without integrating it. The state is set through
+The state is frozen (``simulation/models/FGPropagate/enabled`` = 0) and
+JSBSim's trim status is set (its actuators, including the engine's throttle
+lag, then pass their input straight through): JSBSim computes forces,
+moments and the body accelerations ``udot``, ``wdot``, ``qdot`` of a given
+state without integrating it. The state is set through
 JSBSim's initial conditions (true airspeed, altitude, α, γ; θ = α + γ; wings
 level, β = 0, p = q = r = 0) and ``run_ic``.
 
@@ -130,9 +132,12 @@ class _Frozen:
 
     def __enter__(self):
         self.sim.write(P.PROPAGATE_ENABLED, 0.0)
+        # JSBSim trim status: actuators (surfaces, throttle lag) pass their input straight through
+        self.sim.fdm.set_trim_status(True)
         return self
 
     def __exit__(self, *exc):
+        self.sim.fdm.set_trim_status(False)
         self.sim.write(P.PROPAGATE_ENABLED, 1.0)
         return False
 
@@ -194,7 +199,7 @@ class _Evaluator:
         sim.write(P.THROTTLE_CMD_NORM, throttle)
         prev = sim.read(P.THRUST_LBS) * P.LBF_TO_N
         steps = int(max_s * 120)
-        chunk = 60
+        chunk = 2
         for k in range(0, steps, chunk):
             for _ in range(chunk):
                 sim.fdm.run()
