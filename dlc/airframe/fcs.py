@@ -68,14 +68,38 @@ class FcsConfig:
     integrator_ground_tau_s : float
         Time constant, s, with which the pitch integrator decays to 0 while
         ``gear/wow`` is set (ADMIRE has no ground logic).
+    alpha_limiter : str
+        ``"soft"`` (default): the pitch-rate command is always limited to
+        ``q − α̇ + K·(α_max − α)`` from above and ``q − α̇ + K·(α_min − α)``
+        from below, i.e. α approaches its limit exponentially with rate K
+        (a deviation from ADMIRE, see docs/fcs.md). ``"admire"``: the ADMIRE
+        hard switch to ``q_hold`` once α ≥ α_max (FCS.md §2.6), which lets α
+        overshoot far past the limit at approach speed.
+    alpha_limiter_gain_per_s : float
+        K of the soft limiter, 1/s.
+    alpha_max_cap_deg : float
+        Upper α limit of the soft limiter, deg: ``min(ADMIRE α_max(M), cap)``.
+        The ADMIRE 28° cannot be held at approach speed: with canard 0 the
+        elevons cannot trim beyond α ≈ 26° and the canard share of the control
+        selector is too small to help in time (docs/fcs.md).
     """
 
     variant: str = "plain"
     ari_sign: float = 1.0
     computer_delay_s: float = 0.02
     integrator_ground_tau_s: float = 1.0
+    alpha_limiter: str = "soft"
+    alpha_limiter_gain_per_s: float = 1.0
+    alpha_max_cap_deg: float = 22.0
 
     def __post_init__(self):
+        if self.alpha_limiter not in ("soft", "admire"):
+            raise ValueError(f"FcsConfig.alpha_limiter must be 'soft' or 'admire', got {self.alpha_limiter!r}")
+        if not 5.0 <= self.alpha_max_cap_deg <= 30.0:
+            raise ValueError(f"FcsConfig.alpha_max_cap_deg must be in [5, 30] deg, got {self.alpha_max_cap_deg!r}")
+        if not 0.1 <= self.alpha_limiter_gain_per_s <= 10.0:
+            raise ValueError("FcsConfig.alpha_limiter_gain_per_s must be in [0.1, 10] 1/s, "
+                             f"got {self.alpha_limiter_gain_per_s!r}")
         if self.variant not in ("plain", "A"):
             raise ValueError(f"FcsConfig.variant must be 'plain' or 'A', got {self.variant!r}")
         if self.ari_sign not in (1.0, -1.0):
@@ -193,6 +217,8 @@ def _sensors(misc: dict) -> str:
     for n, src, dst in air:
         out += (f'    <lag_filter name="sens-{n}">\n      <input>{src}</input>\n      <c1>50</c1>\n'
                 f"      <output>{dst}</output>\n    </lag_filter>\n")
+    out += ('    <lag_filter name="sens-alpha-dot">\n      <input>aero/alphadot-rad_sec</input>\n      <c1>50</c1>\n'
+            "      <output>fcs/sens/alpha-dot-radps</output>\n    </lag_filter>\n")
     out += _fn("vt-mps", _prod(_p("velocities/vt-fps"), _v(0.3048)), "fcs/sens/vt-raw-mps")
     out += ('    <lag_filter name="sens-vt">\n      <input>fcs/sens/vt-raw-mps</input>\n      <c1>50</c1>\n'
             "      <output>fcs/sens/vt-mps</output>\n    </lag_filter>\n")
@@ -284,11 +310,25 @@ def _longitudinal(cfg: FcsConfig, misc: dict) -> str:
                              _v(G0), f"<cos>{_p(S + 'alpha-rad')}</cos>")
         + _prod("<max>" + _p(S + "vt-mps") + _v(10.0) + "</max>", f"<cos>{_p(S + 'beta-rad')}</cos>") + "</quotient>")
     out += _fn("q-hold", q_hold, C + "q-hold-radps")
-    lim = ("<ifthen><ge>" + _p(S + "alpha-rad") + _p(C + "sched/alpha-max-rad") + "</ge>"
-           + "<min>" + _p(C + "q-stick-radps") + _p(C + "q-hold-radps") + "</min>"
-           + "<ifthen><le>" + _p(S + "alpha-rad") + _p(C + "sched/alpha-min-rad") + "</le>"
-           + "<max>" + _p(C + "q-stick-radps") + _p(C + "q-hold-radps") + "</max>"
-           + _p(C + "q-stick-radps") + "</ifthen></ifthen>")
+    if cfg.alpha_limiter == "admire":
+        lim = ("<ifthen><ge>" + _p(S + "alpha-rad") + _p(C + "sched/alpha-max-rad") + "</ge>"
+               + "<min>" + _p(C + "q-stick-radps") + _p(C + "q-hold-radps") + "</min>"
+               + "<ifthen><le>" + _p(S + "alpha-rad") + _p(C + "sched/alpha-min-rad") + "</le>"
+               + "<max>" + _p(C + "q-stick-radps") + _p(C + "q-hold-radps") + "</max>"
+               + _p(C + "q-stick-radps") + "</ifthen></ifthen>")
+    else:
+        # soft limiter: alpha_dot <= K (alpha_max - alpha), alpha_dot >= K (alpha_min - alpha);
+        # q - alpha_dot is the kinematic flight-path rate (exact q_hold)
+        gamma_dot = _diff(_p(S + "q-radps"), _p(S + "alpha-dot-radps"))
+        K = _v(cfg.alpha_limiter_gain_per_s)
+        out += _fn("alpha-max-soft", "<min>" + _p(C + "sched/alpha-max-rad") + _v(math.radians(cfg.alpha_max_cap_deg))
+                   + "</min>", C + "alpha-max-rad")
+        out += _fn("q-limit-up", _sum(gamma_dot, _prod(K, _diff(_p(C + "alpha-max-rad"), _p(S + "alpha-rad")))),
+                   C + "q-limit-up-radps")
+        out += _fn("q-limit-down", _sum(gamma_dot, _prod(K, _diff(_p(C + "sched/alpha-min-rad"), _p(S + "alpha-rad")))),
+                   C + "q-limit-down-radps")
+        lim = ("<max><min>" + _p(C + "q-stick-radps") + _p(C + "q-limit-up-radps") + "</min>"
+               + _p(C + "q-limit-down-radps") + "</max>")
     out += _fn("alpha-limiter", lim, C + "q-cmd-radps")
     out += _fn("e-q", _diff(_p(C + "q-cmd-radps"), _p(S + "q-radps")), C + "e-q-radps")
     # q mode, eq. FCS.md §2.3: u = -ka*da - kq*q - cp*kp*e_q; Idot = -ci*ki*e_q

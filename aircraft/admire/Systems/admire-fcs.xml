@@ -75,6 +75,11 @@
       <c1>50</c1>
       <output>fcs/sens/h-m</output>
     </lag_filter>
+    <lag_filter name="sens-alpha-dot">
+      <input>aero/alphadot-rad_sec</input>
+      <c1>50</c1>
+      <output>fcs/sens/alpha-dot-radps</output>
+    </lag_filter>
     <fcs_function name="vt-mps">
       <function>
         <product><property>velocities/vt-fps</property><value>0.3048</value></product>
@@ -649,9 +654,27 @@
       </function>
       <output>fcs/conv/q-hold-radps</output>
     </fcs_function>
+    <fcs_function name="alpha-max-soft">
+      <function>
+        <min><property>fcs/conv/sched/alpha-max-rad</property><value>0.3839724354</value></min>
+      </function>
+      <output>fcs/conv/alpha-max-rad</output>
+    </fcs_function>
+    <fcs_function name="q-limit-up">
+      <function>
+        <sum><difference><property>fcs/sens/q-radps</property><property>fcs/sens/alpha-dot-radps</property></difference><product><value>1</value><difference><property>fcs/conv/alpha-max-rad</property><property>fcs/sens/alpha-rad</property></difference></product></sum>
+      </function>
+      <output>fcs/conv/q-limit-up-radps</output>
+    </fcs_function>
+    <fcs_function name="q-limit-down">
+      <function>
+        <sum><difference><property>fcs/sens/q-radps</property><property>fcs/sens/alpha-dot-radps</property></difference><product><value>1</value><difference><property>fcs/conv/sched/alpha-min-rad</property><property>fcs/sens/alpha-rad</property></difference></product></sum>
+      </function>
+      <output>fcs/conv/q-limit-down-radps</output>
+    </fcs_function>
     <fcs_function name="alpha-limiter">
       <function>
-        <ifthen><ge><property>fcs/sens/alpha-rad</property><property>fcs/conv/sched/alpha-max-rad</property></ge><min><property>fcs/conv/q-stick-radps</property><property>fcs/conv/q-hold-radps</property></min><ifthen><le><property>fcs/sens/alpha-rad</property><property>fcs/conv/sched/alpha-min-rad</property></le><max><property>fcs/conv/q-stick-radps</property><property>fcs/conv/q-hold-radps</property></max><property>fcs/conv/q-stick-radps</property></ifthen></ifthen>
+        <max><min><property>fcs/conv/q-stick-radps</property><property>fcs/conv/q-limit-up-radps</property></min><property>fcs/conv/q-limit-down-radps</property></max>
       </function>
       <output>fcs/conv/q-cmd-radps</output>
     </fcs_function>
