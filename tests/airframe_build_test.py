@@ -1,0 +1,147 @@
+"""The aircraft generator and the assembled aircraft (mass, gear, errors)."""
+
+from __future__ import annotations
+
+import math
+from pathlib import Path
+
+import jsbsim
+import pytest
+
+from dlc import paths
+from dlc.airframe import aero, build, tables
+
+FT = 0.3048
+LB = 0.45359237
+SLUGFT2_TO_KGM2 = 14.593902937 * FT**2
+
+
+def _load():
+    fdm = jsbsim.FGFDMExec(str(paths.jsbsim_root()))
+    fdm.set_debug_level(0)
+    assert fdm.load_model(paths.AIRCRAFT_NAME)
+    return fdm
+
+
+def test_regenerated_files_are_byte_identical_to_the_committed_ones(tmp_path):
+    out = tmp_path / "admire"
+    written = build.build(out)
+    names = {p.relative_to(out).as_posix() for p in written}
+    assert {"admire.xml", "Systems/admire-aero-inputs.xml"} <= names
+    committed = paths.source_data_dir().parent
+    for rel in sorted(names):
+        new = (out / rel).read_bytes()
+        old = (committed / rel).read_bytes()
+        assert new == old, f"{rel} drifted from its generator: run python -m dlc.airframe.build"
+
+
+def _clear_caches():
+    tables.load_table.cache_clear()
+    aero.prepared_table.cache_clear()
+    aero.lookup_table.cache_clear()
+
+
+def test_missing_table_file_is_named(tmp_path, monkeypatch):
+    src = tables.tables_dir()
+    fake = tmp_path / "tables"
+    fake.mkdir()
+    for f in src.glob("*.json"):
+        if f.name != "CPMDNAL.json":
+            (fake / f.name).symlink_to(f)
+    monkeypatch.setattr(tables, "tables_dir", lambda: fake)
+    _clear_caches()
+    try:
+        with pytest.raises(ValueError, match="CPMDNAL"):
+            build.build(tmp_path / "out")
+    finally:
+        monkeypatch.undo()
+        _clear_caches()
+
+
+def test_wrong_aircraft_name_is_named(monkeypatch):
+    monkeypatch.setattr(paths, "AIRCRAFT_NAME", "no-such-fighter")
+    monkeypatch.delenv("DLC_JSBSIM_ROOT", raising=False)
+    with pytest.raises(FileNotFoundError, match="no-such-fighter"):
+        paths.jsbsim_root()
+
+
+def test_jsbsim_refuses_a_wrong_aircraft():
+    """Stock JSBSim only prints the name and returns False: callers must raise (dlc.paths does)."""
+    fdm = jsbsim.FGFDMExec(str(paths.jsbsim_root()))
+    fdm.set_debug_level(0)
+    assert not fdm.load_model("no-such-fighter")
+
+
+@pytest.mark.parametrize("case", ["full", "nominal", "light"])
+def test_mass_cases_from_fuel(case):
+    """Fuel in the four tanks gives the GAM mass and inertia (nominal exact, others within 1.5 %)."""
+    af = build.Airframe()
+    fdm = _load()
+    for i in range(4):
+        fdm[f"propulsion/tank[{i}]/contents-lbs"] = af.fuel_kg(case) / 4 / LB
+    fdm["ic/h-sl-ft"] = 600.0 / FT
+    fdm["ic/vt-fps"] = 95.0 / FT
+    fdm.run_ic()
+    ref = build.MASS_CASES[case]
+    assert fdm["inertia/mass-slugs"] * 14.593902937 == pytest.approx(ref.mass_kg, rel=1e-6)
+    tol = 1e-4 if case == "nominal" else 0.015
+    for axis, want in (("ixx", ref.ixx_kgm2), ("iyy", ref.iyy_kgm2), ("izz", ref.izz_kgm2)):
+        got = fdm[f"inertia/{axis}-slugs_ft2"] * SLUGFT2_TO_KGM2
+        assert got == pytest.approx(want, rel=tol), axis
+    # the c.g. does not move with fuel, and the reference point stays 0.15 m above it
+    assert fdm["inertia/cg-x-in"] * 0.0254 == pytest.approx(af.cg_x_m, abs=1e-6)
+    assert fdm["inertia/cg-z-in"] * 0.0254 == pytest.approx(af.cg_z_m, abs=1e-6)
+    assert (fdm["metrics/aero-rp-z-in"] - fdm["inertia/cg-z-in"]) * 0.0254 == pytest.approx(0.15, abs=1e-6)
+
+
+def test_parked_on_main_and_nose_wheels():
+    fdm = _load()
+    fdm["ic/h-agl-ft"] = 1.60 / FT
+    fdm["ic/vt-fps"] = 0.0
+    fdm["ic/theta-deg"] = 0.0
+    fdm["fcs/left-brake-cmd-norm"] = 1.0
+    fdm["fcs/right-brake-cmd-norm"] = 1.0
+    fdm.run_ic()
+    for _ in range(360):
+        fdm.run()
+    assert fdm["gear/unit[0]/WOW"] == 1
+    assert fdm["gear/unit[1]/WOW"] == 1
+    assert fdm["gear/unit[2]/WOW"] == 1
+    assert abs(fdm["attitude/theta-deg"]) < 2.0
+    assert abs(fdm["attitude/phi-deg"]) < 0.1
+    # the three struts carry the whole weight (no structural contact), ~10 % on the nose wheel
+    ks = {c.name: c.spring_npm for c in build.contacts(build.Airframe())}
+    loads = [k * fdm[f"gear/unit[{i}]/compression-ft"] * FT
+             for i, k in enumerate((ks["NOSE_LG"], ks["LEFT_MLG"], ks["RIGHT_MLG"]))]
+    weight_n = fdm["inertia/weight-lbs"] * 4.4482216152605
+    assert sum(loads) == pytest.approx(weight_n, rel=0.02)
+    assert fdm["forces/fbz-gear-lbs"] * 4.4482216152605 == pytest.approx(-weight_n, rel=0.02)
+    assert 0.05 < loads[0] / weight_n < 0.15
+    assert loads[1] == pytest.approx(loads[2], rel=1e-3)
+
+
+def test_gear_retracts_and_extends_in_five_seconds():
+    fdm = _load()
+    fdm["ic/h-sl-ft"] = 2000.0 / FT
+    fdm["ic/vt-fps"] = 95.0 / FT
+    fdm["forces/hold-down"] = 1.0
+    fdm.run_ic()
+    assert fdm["gear/gear-pos-norm"] == pytest.approx(1.0)
+    fdm["gear/gear-cmd-norm"] = 0.0
+    dt = fdm.get_delta_t()
+    for _ in range(int(round(2.5 / dt))):
+        fdm.run()
+    assert 0.3 < fdm["gear/gear-pos-norm"] < 0.7
+    for _ in range(int(round(3.0 / dt))):
+        fdm.run()
+    assert fdm["gear/gear-pos-norm"] == pytest.approx(0.0)
+    assert fdm["aero/admire/in/gear_down"] == pytest.approx(0.0)
+
+
+def test_tail_strike_attitude_is_plausible():
+    """Tail contact touches at 12..16 deg pitch about the main-wheel contact."""
+    af = build.Airframe()
+    c = {x.name: x for x in build.contacts(af)}
+    main, tail = c["LEFT_MLG"], c["TAIL"]
+    angle = math.degrees(math.atan2(tail.z_m - main.z_m, tail.x_m - main.x_m))
+    assert 12.0 < angle < 16.0
