@@ -252,6 +252,7 @@ class Record:
 
 
 _CMD_ATTRS = ("canard_rad", "elevator_rad", "aileron_rad", "rudder_rad", "throttle_norm")
+_NONE5 = (None, None, None, None, None)
 
 
 class Simulator:
@@ -312,8 +313,12 @@ class Simulator:
 
         self.laws: list = []
         self._periods: list[int] = []
-        self._held: list[Commands] = []
-        self._merged = Commands()
+        self._held: list[tuple] = []
+        self._merged: tuple = _NONE5
+        self._want = (False, False, False)
+        self._tel_funcs: list = []
+        self._last_pilot = None
+        self._pilot_dirty = True
         self._telemetry: dict[str, float] = {}
         self._telemetry_keys: list[list[tuple[str, str]]] = []
         self._step_index = 0
@@ -475,6 +480,7 @@ class Simulator:
             self._s_engage[i](1.0)
         self._engaged = [True, True, True]
         self._s_inceptors[3](trim.throttle_norm)
+        self._pilot_dirty = True
         self.trim_point = trim
 
     # ------------------------------------------------------------------ laws and pilot
@@ -507,8 +513,11 @@ class Simulator:
             law.reset(meas)
         self.laws = laws
         self._periods = periods
-        self._held = [Commands() for _ in laws]
-        self._merged = Commands()
+        self._held = [_NONE5 for _ in laws]
+        self._merged = _NONE5
+        self._want = (False, False, False)
+        self._tel_funcs = [getattr(law, "telemetry", None) for law in laws]
+        self._pilot_dirty = True
         self._telemetry = {}
         self._telemetry_keys = [[] for _ in laws]
         self._step_index = 0
@@ -527,6 +536,7 @@ class Simulator:
             _check_pilot(pilot, 0.0)
         self._pilot = pilot
         self._pilot_throttle = bool(use_throttle)
+        self._pilot_dirty = True
 
     def _set_engage(self, pitch: bool, lateral: bool, throttle: bool) -> None:
         want = (pitch, lateral, throttle)
@@ -569,36 +579,65 @@ class Simulator:
     def _laws_update(self, meas: Measurement, pilot: PilotInput) -> None:
         k = self._step_index
         changed = False
+        held = self._held
+        isfinite = math.isfinite
         for i, law in enumerate(self.laws):
             if k % self._periods[i]:
                 continue
             cmd = law.update(meas, pilot)
-            if not isinstance(cmd, Commands):
-                raise CommandError(f"law {law.name!r} returned {type(cmd).__name__} at t = {meas.t_s:.4f} s, expected Commands")
-            for a in _CMD_ATTRS:
-                v = getattr(cmd, a)
-                if v is not None and not (isinstance(v, (float, int)) and math.isfinite(v)):
-                    try:
-                        ok = math.isfinite(float(v))
-                    except (TypeError, ValueError):
+            try:
+                t = (cmd.canard_rad, cmd.elevator_rad, cmd.aileron_rad, cmd.rudder_rad, cmd.throttle_norm)
+                ok = True
+                for v in t:
+                    if v is not None and not isfinite(v):
                         ok = False
-                    if not ok:
-                        raise CommandError(f"law {law.name!r} commanded non-finite {a} = {v!r} at t = {meas.t_s:.4f} s "
-                                           "(not written to the aircraft)")
-            if cmd != self._held[i]:
-                self._held[i] = cmd
+            except (AttributeError, TypeError, ValueError):
+                ok = False
+            if not ok:
+                self._bad_command(law, cmd, meas.t_s)
+            if t != held[i]:
+                held[i] = t
                 changed = True
-            tel = getattr(law, "telemetry", None)
+            tel = self._tel_funcs[i]
             if tel is not None:
                 self._record_telemetry(i, law, tel())
         if changed:
-            m = Commands()
-            for c in self._held:
-                m = m.merged(c)
+            if len(held) == 1:
+                m = held[0]
+            else:
+                ml = list(held[0])
+                for h in held[1:]:
+                    for j in range(5):
+                        if h[j] is not None:
+                            ml[j] = h[j]
+                m = tuple(ml)
             self._merged = m
-            self._set_engage(m.canard_rad is not None or m.elevator_rad is not None,
-                             m.aileron_rad is not None or m.rudder_rad is not None,
-                             m.throttle_norm is not None)
+            want = (m[0] is not None or m[1] is not None, m[2] is not None or m[3] is not None, m[4] is not None)
+            if want != self._want:
+                self._want = want
+                self._set_engage(*want)
+
+    def _bad_command(self, law, cmd, t_s: float) -> None:
+        if not isinstance(cmd, Commands):
+            raise CommandError(f"law {law.name!r} returned {type(cmd).__name__} at t = {t_s:.4f} s, expected Commands "
+                               "(nothing written to the aircraft)")
+        for a in _CMD_ATTRS:
+            v = getattr(cmd, a)
+            if v is None:
+                continue
+            try:
+                ok = math.isfinite(float(v))
+            except (TypeError, ValueError):
+                ok = False
+            if not ok:
+                raise CommandError(f"law {law.name!r} commanded non-finite {a} = {v!r} at t = {t_s:.4f} s "
+                                   "(not written to the aircraft)")
+        raise CommandError(f"law {law.name!r} returned an invalid command {cmd!r} at t = {t_s:.4f} s")
+
+    @property
+    def commands(self) -> Commands:
+        """The merged commands currently held (None = not commanded)."""
+        return Commands(*self._merged)
 
     def _record_telemetry(self, i, law, d) -> None:
         if not d:
@@ -610,7 +649,8 @@ class Simulator:
                 if j != i:
                     taken |= {c for _, c in ks}
             keys[:] = [(k, k if k not in taken else f"{law.name}.{k}") for k in d]
-        tm = self._telemetry
+        tm = dict(self._telemetry)  # a new dict per update: the run loop records references
+        self._telemetry = tm
         for k, col in keys:
             try:
                 tm[col] = float(d[k])
@@ -620,22 +660,25 @@ class Simulator:
     def _write_outputs(self, pilot: PilotInput) -> None:
         m = self._merged
         s = self._s_ext
-        if m.canard_rad is not None:
-            s[0](m.canard_rad * _RAD2DEG)
-        if m.elevator_rad is not None:
-            s[1](m.elevator_rad * _RAD2DEG)
-        if m.aileron_rad is not None:
-            s[2](m.aileron_rad * _RAD2DEG)
-        if m.rudder_rad is not None:
-            s[3](m.rudder_rad * _RAD2DEG)
-        if m.throttle_norm is not None:
-            s[4](m.throttle_norm)
-        si = self._s_inceptors
-        ps = -pilot.pitch_stick
-        si[0](1.0 if ps > 1.0 else (-1.0 if ps < -1.0 else ps))
-        si[1](pilot.roll_stick)
-        si[2](pilot.pedal)
-        si[3](pilot.throttle_lever if self._pilot_throttle else self.throttle_hold_norm)
+        if m[0] is not None:
+            s[0](m[0] * _RAD2DEG)
+        if m[1] is not None:
+            s[1](m[1] * _RAD2DEG)
+        if m[2] is not None:
+            s[2](m[2] * _RAD2DEG)
+        if m[3] is not None:
+            s[3](m[3] * _RAD2DEG)
+        if m[4] is not None:
+            s[4](m[4])
+        if pilot is not self._last_pilot or self._pilot_dirty:
+            si = self._s_inceptors
+            ps = -pilot.pitch_stick
+            si[0](1.0 if ps > 1.0 else (-1.0 if ps < -1.0 else ps))
+            si[1](pilot.roll_stick)
+            si[2](pilot.pedal)
+            si[3](pilot.throttle_lever if self._pilot_throttle else self.throttle_hold_norm)
+            self._last_pilot = pilot
+            self._pilot_dirty = False
 
     def _pilot_now(self, meas: Measurement) -> PilotInput:
         p = self._pilot
@@ -688,29 +731,34 @@ class Simulator:
         wout = self._write_outputs
         run = self._run
         has_laws = bool(self.laws)
+        has_tel = any(f is not None for f in self._tel_funcs)
         lu = self._laws_update
-        nan = float("nan")
+        isfinite = math.isfinite
+        last_pilot, ptuple = None, None
+        k0 = self._step_index
         for i in range(n):
             vals = mv()
             meas = Measurement(*vals)
             pilot = pnow(meas)
             app(vals)
-            papp((pilot.pitch_stick, pilot.roll_stick, pilot.pedal, pilot.throttle_lever))
+            if pilot is not last_pilot:
+                ptuple = (pilot.pitch_stick, pilot.roll_stick, pilot.pedal, pilot.throttle_lever)
+                last_pilot = pilot
+            papp(ptuple)
             if stop is not None and stop(meas):
-                m = self._merged
-                capp((m.canard_rad, m.elevator_rad, m.aileron_rad, m.rudder_rad, m.throttle_norm))
-                if has_laws:
-                    tapp(dict(self._telemetry))
+                capp(self._merged)
+                if has_tel:
+                    tapp(self._telemetry)
                 break
             if has_laws:
                 lu(meas, pilot)
-                tapp(dict(self._telemetry))
-            m = self._merged
-            capp((m.canard_rad, m.elevator_rad, m.aileron_rad, m.rudder_rad, m.throttle_norm))
+                if has_tel:
+                    tapp(self._telemetry)
+            capp(self._merged)
             wout(pilot)
             run()
             self._step_index += 1
-            if i % check_every == 0 and not math.isfinite(vals[1] + vals[11] + vals[15]):
+            if not i % check_every and not isfinite(vals[1] + vals[11] + vals[15]):
                 raise SimulationError(f"non-finite state at t = {vals[0]:.4f} s (alpha, speed or altitude)")
         return self._make_record(rows, prow, crow, trow)
 
@@ -721,7 +769,9 @@ class Simulator:
         Pm = np.array(prow, dtype=float).reshape(-1, len(PILOT_FIELDS))
         for j, n in enumerate(PILOT_COLUMNS):
             cols[n] = Pm[:, j].copy()
-        C = np.array([[nan_if_none(x) for x in r] for r in crow], dtype=float).reshape(-1, len(CMD_FIELDS))
+        C = np.array(crow, dtype=object).reshape(-1, len(CMD_FIELDS))
+        C[np.equal(C, None)] = np.nan
+        C = C.astype(float)
         for j, n in enumerate(CMD_COLUMNS):
             cols[n] = C[:, j].copy()
         if trow:
