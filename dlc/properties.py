@@ -134,6 +134,11 @@ AERO_CHECK_NAMES = (
     "left_inner_elevon_deg", "left_outer_elevon_deg", "rudder_deg", "le_flap_deg", "gear_down",
 )
 AERO_CHECK = {n: Prop(f"aero/admire/check/{n}", "deg" if n.endswith("_deg") else "0/1", "rw", f"check-mode value of {n}") for n in AERO_CHECK_NAMES}
+AERO_CT = Prop("aero/admire/CT", "-", "r", "ADMIRE tangential-force coefficient, positive aft")
+AERO_CC = Prop("aero/admire/CC", "-", "r", "ADMIRE side-force coefficient, positive LEFT (CY = -CC)")
+AERO_CL_ROLL = Prop("aero/admire/Cl", "-", "r", "ADMIRE rolling-moment coefficient about the aerodata reference point")
+AERO_CN_YAW = Prop("aero/admire/Cn", "-", "r", "ADMIRE yawing-moment coefficient about the aerodata reference point")
+AERO_CHECK_ENABLE = Prop("aero/admire/check/enable", "0/1", "rw", "1: every build-up input comes from aero/admire/check/* (docs/interface.md)")
 
 # --------------------------------------------------------------------------- initial conditions
 IC_H_SL_FT = Prop("ic/h-sl-ft", "ft", "rw", "initial altitude above sea level")
