@@ -164,7 +164,12 @@ def _fly(sc: Scenario, law: str, seed: int, with_trace: bool) -> dict:
         heading_deg=sc.runway.heading_deg % 360.0, gear_down=sc.initial.gear_down, mass_case=sc.initial.mass_case,
         runway_elevation_m=sc.runway.elevation_m,
     )
-    factory = get_law(law)
+    try:
+        factory = get_law(law)
+    except ValueError:
+        if law != "conventional":
+            raise
+        factory = _xml_law_only  # no Python law module offers "conventional" yet: the XML law flies alone
     sim = Simulator()
     trim = sim.trim(ic)
     laws = factory(sim, trim, None)
@@ -195,6 +200,12 @@ def _fly(sc: Scenario, law: str, seed: int, with_trace: bool) -> dict:
     if with_trace:
         out["_trace"] = _trace(rec)
     return out
+
+
+def _xml_law_only(sim, trim, args):
+    """Fallback "conventional": no Python laws (the JSBSim XML law flies pitch and
+    lateral from the pilot inceptors; throttle held at the trim value)."""
+    return []
 
 
 def _relative_time(rec, t0: float):

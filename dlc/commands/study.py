@@ -1,0 +1,143 @@
+"""``dlc study`` (headless landing study) and ``dlc disturbances`` (Table 5.4, figs. 5.4/5.5).
+
+``dlc study [SCENARIO.toml ...] [--quick] [--workers N] [--scheduler ADDR]
+[--out DIR] [--json] [--laws lq,mpc,conventional] [--seeds N]``
+
+* no scenario: ``scripts/landing_default.toml`` (``--quick``: ``landing_quick.toml``);
+  a bare name is looked up in ``scripts/``; any kind works ("landing",
+  "steady", "wind_step");
+* ``--seeds N`` flies seeds 1 … N instead of the file's list; ``--laws``
+  replaces the file's laws;
+* results go to ``<out>/<scenario name>/results.csv`` (default ``out/study``),
+  resumable: a rerun skips the runs already there (``--retry-failed`` reruns
+  the failed ones); figures and ``summary.md`` / ``summary.json`` next to it;
+* ``--json`` prints the per-law summary to stdout (landing: ``n``,
+  ``touchdown_along_mean_m``, ``touchdown_along_sd_m``,
+  ``touchdown_across_sd_m``, ``sink_rate_mean_mps``, ``gamma_rms_deg``,
+  ``stick_inputs_mean``, ``failed`` and a few more; steady / wind step:
+  ``n``, ``gamma_mean_deg``, ``gamma_var_deg2``, ``gamma_peak_deg``, ``failed``);
+  with several scenarios, keyed by scenario name.
+
+``dlc disturbances`` runs the four disturbance scenarios
+(``steady_turbulence_very_light``, ``steady_turbulence_light``,
+``wind_step_horizontal``, ``wind_step_vertical``) the same way and prints γ
+mean and variance per law.
+
+Exit status: 0 when every run finished "ok", 1 when some did not (they are
+recorded with the reason), 2 for bad arguments or scenario files.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import sys
+from pathlib import Path
+
+DISTURBANCE_SCENARIOS = ("steady_turbulence_very_light", "steady_turbulence_light", "wind_step_horizontal",
+                         "wind_step_vertical")
+KNOWN = ("lq", "mpc", "conventional")
+
+
+def _laws(text: str) -> tuple[str, ...]:
+    laws = tuple(x.strip() for x in text.split(",") if x.strip())
+    bad = [x for x in laws if x not in KNOWN]
+    if not laws or bad:
+        raise argparse.ArgumentTypeError(f"--laws: unknown {', '.join(bad) or '(empty)'}; allowed {', '.join(KNOWN)}")
+    return laws
+
+
+def _positive(text: str) -> int:
+    try:
+        n = int(text)
+    except ValueError:
+        n = 0
+    if not 1 <= n <= 100000:
+        raise argparse.ArgumentTypeError(f"expected an integer 1 … 100000, got {text!r}")
+    return n
+
+
+def _workers(text: str) -> int:
+    try:
+        n = int(text)
+    except ValueError:
+        n = -1
+    if not 0 <= n <= 1024:
+        raise argparse.ArgumentTypeError(f"--workers: expected an integer 0 … 1024 (0 = in this process), got {text!r}")
+    return n
+
+
+def _common(p: argparse.ArgumentParser) -> None:
+    p.add_argument("--workers", type=_workers, default=None,
+                   help="local worker processes (default: number of CPUs; 0 = in this process)")
+    p.add_argument("--scheduler", metavar="ADDR", default=None,
+                   help="Dask distributed scheduler address (e.g. tcp://host:8786); runs go to that cluster")
+    p.add_argument("--out", metavar="DIR", default="out/study", help="output folder (default out/study)")
+    p.add_argument("--json", action="store_true", help="print the per-law summary as JSON on stdout")
+    p.add_argument("--laws", type=_laws, default=None, help="comma-separated subset of lq,mpc,conventional")
+    p.add_argument("--seeds", type=_positive, default=None, metavar="N", help="fly seeds 1 … N")
+    p.add_argument("--retry-failed", action="store_true", help="rerun the runs recorded as failed")
+    p.add_argument("--no-plots", action="store_true", help="skip the figures")
+    p.add_argument("--no-progress", action="store_true", help="no progress bar")
+
+
+def register(subparsers) -> None:
+    p = subparsers.add_parser("study", help="headless landing study (or any scenario file): laws × seeds, scored",
+                              description=__doc__.split("\n\n")[1], formatter_class=argparse.RawDescriptionHelpFormatter)
+    p.add_argument("scenarios", nargs="*", metavar="SCENARIO.toml", help="scenario file(s) (default landing_default)")
+    p.add_argument("--quick", action="store_true", help="the small version (scripts/landing_quick.toml)")
+    _common(p)
+    p.set_defaults(func=run)
+    d = subparsers.add_parser("disturbances", help="steady turbulence (Table 5.4) and wind steps (figs. 5.4/5.5)")
+    _common(d)
+    d.set_defaults(func=run_disturbances, scenarios=list(DISTURBANCE_SCENARIOS), quick=False)
+
+
+def run_disturbances(args) -> int:
+    return run(args)
+
+
+def run(args) -> int:
+    import os
+
+    from dlc.study import report, runner
+    from dlc.study.disturbances import DisturbanceSchedule
+    from dlc.study.runway import RunwayGeometry
+    from dlc.study.scenario import load_scenario
+
+    names = list(args.scenarios) or (["landing_quick"] if args.quick else ["landing_default"])
+    if args.quick and args.scenarios:
+        print("dlc study: --quick and a scenario file exclude each other", file=sys.stderr)
+        return 2
+    try:
+        scenarios = [load_scenario(n) for n in names]
+    except (ValueError, FileNotFoundError) as exc:
+        print(f"dlc study: {exc}", file=sys.stderr)
+        return 2
+    seeds = tuple(range(1, args.seeds + 1)) if args.seeds else None
+    workers = args.workers if args.workers is not None else (os.cpu_count() or 1)
+    results = {}
+    all_ok = True
+    for sc in scenarios:
+        if args.laws:
+            sc = sc.replace(laws=args.laws)
+        if seeds:
+            sc = sc.replace(seeds=seeds)
+        out = Path(args.out) / sc.name
+        geom = RunwayGeometry.from_scenario(sc) if sc.kind == "landing" else None
+        sched = DisturbanceSchedule.from_scenario(sc)
+        print(f"[{sc.name}] {sc.kind}: {len(sc.laws)} law(s) × {len(sc.seeds)} seed(s) → {out}", file=sys.stderr)
+        if geom is not None:
+            print(f"[{sc.name}] {geom.describe()}", file=sys.stderr)
+        print(f"[{sc.name}] {sched.describe()}", file=sys.stderr)
+        rows = runner.run_study(runner.plan([sc]), out, workers=workers, scheduler=args.scheduler,
+                                progress=not args.no_progress, retry_failed=args.retry_failed)
+        summary = report.write_report(sc, rows, out, geometry=geom, schedule=sched, plots=not args.no_plots)
+        all_ok &= all(r.get("status") == "ok" for r in rows)
+        results[sc.name] = summary
+        if not args.json:
+            print((out / "summary.md").read_text())
+    if args.json:
+        payload = results[scenarios[0].name] if len(scenarios) == 1 else results
+        print(json.dumps(report.json_safe(payload), indent=2))
+    return 0 if all_ok else 1
