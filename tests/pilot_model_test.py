@@ -27,7 +27,7 @@ def meas(t=0.0, along=-3000.0, height_err=0.0, across=0.0, gamma_deg=-3.0, q=0.0
 
 
 def quiet(**kw):
-    return PilotConfig(remnant_sd=0.0, **kw)
+    return PilotConfig(remnant_sd=0.0, wheel_height_m=0.0, **kw)
 
 
 def settle(p, m, n=240):

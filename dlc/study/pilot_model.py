@@ -20,7 +20,7 @@ horizon, compared with the glide-path angle::
     ε_db = sign(ε) · max(|ε| − dead band, 0)  (no correction inside the dead band)
     γ_cmd = −γ_gs − K · ε_db,  |γ_cmd + γ_gs| ≤ Δγ_max
 
-with h the height above the runway, d the distance to the aim point and
+with h the height of the main wheels above the runway, d the distance to the aim point and
 h_path(d) = d·tan γ_gs (for d > d_min this is the small-angle form of
 atan(h/d) − γ_gs, the angle under which the aim point is seen below the
 glide-path angle). Seen as a height error this is a gain K/d that rises as
@@ -99,6 +99,10 @@ class PilotConfig:
     lat_roll_gain_per_deg : roll stick per degree of bank error [1/deg], 0 … 1 (0.004; the roll law gives ≈ 200 °/s at full stick)
     lat_p_gain_per_dps : roll stick per deg/s of roll rate (damping) [s/deg], 0 … 1 (0)
     remnant_stream : stream index mixed with the run seed for the remnant, 0 … 2**31−1 (1)
+    wheel_height_m : height of the c.g. above the runway at main-gear contact [m], 0 … 10
+        (1.67, measured on our aircraft, gear down, θ ≈ 3°): the pilot flies the
+        *main wheels* down the glide path onto the aim point (flying the c.g.
+        instead lands 1.67/tan 3° ≈ 32 m short)
     """
 
     delay_s: float = field(default=0.3, metadata=_rng(0.0, 1.5))
@@ -117,6 +121,7 @@ class PilotConfig:
     lat_roll_gain_per_deg: float = field(default=0.004, metadata=_rng(0.0, 1.0))
     lat_p_gain_per_dps: float = field(default=0.0, metadata=_rng(0.0, 1.0))
     remnant_stream: int = field(default=1, metadata=_rng(0, 2**31 - 1))
+    wheel_height_m: float = field(default=1.67, metadata=_rng(0.0, 10.0))
 
     def __post_init__(self) -> None:
         for f in fields(self):
@@ -197,7 +202,7 @@ class PilotModel:
         q [deg/s], across [m], track [deg], φ [deg], p [deg/s]."""
         g = self.geometry
         along, across = g.to_runway(meas.north_m, meas.east_m)
-        h = float(g.height_m(meas.altitude_m))
+        h = float(g.height_m(meas.altitude_m)) - self.config.wheel_height_m  # main wheels
         d = max(-along, self.config.min_range_m)
         eps = math.degrees((h - float(g.path_height_m(along))) / d)  # ≈ aim-point angle error
         return (eps, math.degrees(meas.gamma_rad), math.degrees(meas.q_radps), across,
