@@ -16,8 +16,11 @@ throttle; the canard follows from the surface relation:
 * ``surfaces="canard0"``: canard fixed at 0 (the FCS trim schedule's choice);
 * ``surfaces="blend"``: the pitch-moment-neutral (direct-lift) blend
   canard = k·elevator through zero (BUILDUP.md §12), with
-  k = −Cm_δe / Cm_δc evaluated by central differences at the canard-0 trim of
-  the same condition (≈ 2.08 at 600 m / 95 m/s); ``blend_ratio=`` overrides k.
+  k = −Cm_δe / Cm_δc (ADMIRE Cm about the aerodata reference point) evaluated
+  by central differences (±0.5°) at the canard-0 trim of the same condition
+  (2.07 at 600 m / 95 m/s; BUILDUP.md quotes 2.083); ``blend_ratio=``
+  overrides k (with 2.083 the trim reproduces BUILDUP §12's blend row within
+  0.1°: α 4.80°, canard 11.74°, elevons 5.63°).
 
 Equations: ``wdot = 0`` and ``qdot = 0`` are solved by Newton's method in
 (α, elevator) with a finite-difference Jacobian; ``udot = 0`` is solved in an
@@ -267,7 +270,7 @@ def _solve_pitch(ev, ic, surfaces, ratio, x0, tol=(1e-4, 1e-5), max_iter=30):
                     f"(alpha {x[0]:.3f} deg, elevator {x[1]:.3f} deg)")
 
 
-def _solve(ev, sim, ic, surfaces, ratio, x0, throttle0, tol_udot_g=2e-4, max_outer=12):
+def _solve(ev, sim, ic, surfaces, ratio, x0, throttle0, tol_udot_g=2e-5, max_outer=12):
     cond = _cond(ic, surfaces)
     mass_kg = sim.read(P.MASS_SLUGS) * P.LBF_TO_N / _FT  # slug -> kg
     thr = float(throttle0)
@@ -392,10 +395,22 @@ def trim(sim, ic, surfaces: str = "canard0", blend_ratio: float | None = None, a
 
 
 def _blend_ratio(ev, x, h_deg: float = 0.5) -> float:
-    """k = −Cm_δe/Cm_δc (via qdot) at the canard-0 trim ``x`` = (alpha_deg, elevator_deg)."""
+    """k = −Cm_δe/Cm_δc at the canard-0 trim ``x`` = (alpha_deg, elevator_deg).
+
+    Cm is the ADMIRE pitching-moment coefficient about the aerodata reference
+    point (``aero/admire/Cm``, as BUILDUP.md §12 defines the blend); if the
+    model does not expose it, the pitch acceleration about the c.g. is used.
+    """
     a, e = x
-    dq_dc = (ev.residual(a, h_deg, e)[2] - ev.residual(a, -h_deg, e)[2]) / (2 * h_deg)
-    dq_de = (ev.residual(a, 0.0, e + h_deg)[2] - ev.residual(a, 0.0, e - h_deg)[2]) / (2 * h_deg)
+    sim = ev.sim
+    use_cm = sim.has(P.AERO_CM)
+
+    def cm(c, el):
+        r = ev.residual(a, c, el)
+        return sim.read(P.AERO_CM) if use_cm else r[2]
+
+    dq_dc = (cm(h_deg, e) - cm(-h_deg, e)) / (2 * h_deg)
+    dq_de = (cm(0.0, e + h_deg) - cm(0.0, e - h_deg)) / (2 * h_deg)
     if not (dq_dc != 0 and math.isfinite(dq_dc) and math.isfinite(dq_de)):
         raise TrimError(f"blend: canard pitch effectiveness is {dq_dc!r}; cannot form a moment-neutral blend")
     k = -dq_de / dq_dc

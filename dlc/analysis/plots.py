@@ -54,6 +54,7 @@ def plot_approach(rec, path, title: str = "approach") -> Path:
             ls = "--" if col.startswith("cmd_") else "-"
             ax.plot(t, y, ls, lw=1.2, label=label)
         ax.set_ylabel(ylabel)
+        ax.ticklabel_format(axis="y", useOffset=False, style="plain")
         ax.grid(True, alpha=0.3)
         if len(ax.get_lines()) > 1 or series[0][0] == "pilot_pitch_stick":
             ax.legend(loc="best", fontsize=7)

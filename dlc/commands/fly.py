@@ -17,7 +17,9 @@ Who holds the stick: with a DLC law (any law of the registry other than
 during the glide, a third of it in the flare). With the conventional law
 (pitch-rate command) a simple pilot closes the γ loop:
 ``stick = 0.035/deg·(γ_ref − γ) − 0.02/(deg/s)·q``, clipped to [−1, 1].
-The throttle is held at the trim value unless the law commands it.
+The pilot also holds the trim speed with the throttle (like ADMIRE's speed
+hold, FCS.md §2.7): ``throttle = throttle_trim + 0.05/(m/s)·(V_trim − V)``,
+clipped to [0, 1]; a law that commands the throttle overrides it.
 """
 
 from __future__ import annotations
@@ -80,14 +82,17 @@ class ScriptedPilot:
     conventional pitch-rate law.
     """
 
-    def __init__(self, script: ApproachScript, dlc_law: bool, t0_s: float = 0.0,
-                 k_gamma_per_deg: float = 0.035, k_q_per_dps: float = 0.02, delta_full_deg: float = 3.0):
+    def __init__(self, script: ApproachScript, dlc_law: bool, t0_s: float = 0.0, throttle_trim: float = 0.1,
+                 k_gamma_per_deg: float = 0.035, k_q_per_dps: float = 0.02, delta_full_deg: float = 3.0,
+                 k_speed_per_mps: float = 0.05):
         self.script = script
         self.dlc_law = dlc_law
         self.t0_s = t0_s
         self.k_gamma = k_gamma_per_deg
         self.k_q = k_q_per_dps
         self.delta_full_deg = delta_full_deg
+        self.throttle_trim = throttle_trim
+        self.k_speed = k_speed_per_mps
 
     def __call__(self, meas: Measurement) -> PilotInput:
         gref = self.script.gamma_ref_deg(meas.t_s - self.t0_s, meas.altitude_agl_m)
@@ -95,7 +100,8 @@ class ScriptedPilot:
             stick = gref / self.delta_full_deg
         else:
             stick = self.k_gamma * (gref - meas.gamma_rad * _R2D) - self.k_q * meas.q_radps * _R2D
-        return PilotInput(pitch_stick=max(-1.0, min(1.0, stick)))
+        thr = self.throttle_trim + self.k_speed * (self.script.speed_mps - meas.speed_mps)
+        return PilotInput(pitch_stick=max(-1.0, min(1.0, stick)), throttle_lever=max(0.0, min(1.0, thr)))
 
 
 def register(subparsers) -> None:
@@ -178,7 +184,8 @@ def fly(law: str = "conventional", duration_s: float = 140.0, out=None, surfaces
     laws = list(factory(sim, trim, args)) if factory is not None else []
     sim.set_laws(laws)
     dlc_law = flown != "conventional" and bool(laws)
-    sim.set_pilot(ScriptedPilot(script, dlc_law=dlc_law, t0_s=sim.time_s))
+    sim.set_pilot(ScriptedPilot(script, dlc_law=dlc_law, t0_s=sim.time_s, throttle_trim=trim.throttle_norm),
+                  use_throttle=True)
     touchdown_agl = 0.5
 
     def stop(m: Measurement) -> bool:
