@@ -1,0 +1,586 @@
+"""Fast MPC direct lift control (thesis §3.2–3.3, §4.2).
+
+The law predicts with the discrete short-period model plus pitch attitude,
+x = [Δα, q, Δθ], u = [Δδc, Δδe] (eq. 2.4, zero-order hold at the law's
+sample time Ts), and minimises (3.14) on the controlled outputs
+z = [θ, γ] (γ = θ − α) with the input constraints (4.12)–(4.14), solved each
+sample by :class:`dlc.laws.fastmpc.solver.FastMPCSolver` (or OSQP).
+
+Integral action (§4.2.3): a stationary Kalman filter on the model augmented
+with a constant disturbance d (4.17)::
+
+    [x; d]⁺ = [A I; 0 I] [x; d] + [B; 0] u,   y = [I 0] [x; d]   (all three states measured)
+
+with the gain from the filter DARE (diagonal Qn, Rn, Nn = 0). We use the
+filter in its current-estimate form (measurement update with
+M = P Cᵀ (C P Cᵀ + Rn)⁻¹, then the prediction of (4.18); the predictor gain of
+(4.18) is K = A_e M — the same filter, without the one-sample delay). The
+estimate d̂ enters the prediction as the process-noise mean w̄ (3.22).
+
+Steady-state target (3.18)/(4.11): each sample, with r = [θ_r, γ_r] given as
+a state reference [α_r, q_r, θ_r] = [θ_r − γ_r, 0, θ_r] (4.11)::
+
+    [A − I  B] [x_r; u_r] = −d̂            (3 rows)
+    [I      0] [x_r; u_r] = [α_r; 0; θ_r]  (3 rows)
+
+6 equations, 5 unknowns: solved in the weighted least-squares sense (one
+precomputed 5 × 6 matrix) with weight ``target_dyn_weight`` (1e4, practically
+hard) on the dynamics rows and (1, ``target_q_weight``, 1) on the reference
+rows. q is not a controlled output, so ``target_q_weight`` is small (1e-4):
+the target then tracks θ and γ (practically) exactly, which is what makes the
+law offset-free; with ``target_q_weight = 1`` the inconsistent system is
+split evenly and a θ/γ offset remains when d̂ has a θ component.
+
+Deviations (as the LQ law, :mod:`dlc.laws.lq`): the surfaces move about their
+positions at engage, Δθ = θ − θ₀, Δα = α − ᾱ_trim − b with ᾱ_trim the
+conventional law's α_trim smoothed over ``trim_alpha_window`` samples
+(§4.4.1) and b chosen so that Δα = 0 at engage. The θ reference is θ₀; the
+γ reference comes from the stick (:class:`dlc.pilot.stick.StickMapper`) as a
+change from γ at engage, Δγ_r = γ_ref − γ₀, and the model's γ is Δθ − Δα.
+
+Failed solves (non-finite numbers, no strictly feasible start, no step that
+decreases the residual, residual above ``residual_fail`` at Kmax) never reach
+the surfaces: the law applies the next move of the last good plan (shifted
+previous plan), and once that plan is used up the LQ law
+(:mod:`dlc.laws.lq`, imported lazily) flies until a solve succeeds again.
+Every event is counted. The applied command is always clipped to the rate
+limit (against the command applied last) and then the position limits.
+"""
+
+from __future__ import annotations
+
+import math
+import time
+from dataclasses import dataclass, field
+
+import numpy as np
+import scipy.linalg
+
+from dlc.laws.base import Commands, Measurement, PilotInput
+from dlc.laws.fastmpc.problem import build_problem
+from dlc.laws.fastmpc.solver import STATUS_MAX_ITER, STATUS_NAMES, FastMPCSolver
+from dlc.laws.trim_alpha import DEFAULT_WINDOW, MovingAverage
+from dlc.linear_model import LinearModel
+from dlc.pilot.stick import StickConfig, StickMapper
+
+#: state names of the prediction model (eq. 2.4)
+STATES = ("alpha_rad", "q_radps", "theta_rad")
+#: input names of the prediction model
+INPUTS = ("canard_rad", "elevator_rad")
+BASE_RATE_HZ = 120.0
+SOLVERS = ("fast", "osqp")
+
+
+def _finite(name, v, lo, hi, lo_open=False):
+    ok = isinstance(v, (int, float)) and not isinstance(v, bool) and math.isfinite(v)
+    if ok:
+        ok = (v > lo if lo_open else v >= lo) and v <= hi
+    if not ok:
+        br = "(" if lo_open else "["
+        raise ValueError(f"{name} must be a finite number in {br}{lo:g}, {hi:g}], got {v!r}")
+
+
+def _diag(name, v, n, allow_zero=False):
+    if not (isinstance(v, tuple) and len(v) == n):
+        raise ValueError(f"{name} must be a tuple of {n} numbers, got {v!r}")
+    for i, x in enumerate(v):
+        _finite(f"{name}[{i}]", x, 0.0, 1e10, lo_open=not allow_zero)
+
+
+@dataclass(frozen=True)
+class MPCConfig:
+    """Tuning of the Fast MPC DLC law (thesis §4.2.4; our values chosen on the
+    linear model and checked on the aircraft, see ``docs/mpc.md``).
+
+    Attributes
+    ----------
+    horizon : prediction horizon N, 2 … 30 (thesis 5)
+    rate_hz : update rate [Hz]; must divide 120, ≤ 120 (thesis 30)
+    q_theta, q_gamma : Q weights on θ and γ [1/rad²] (cost 3.14); large θ
+        weight = DLC behaviour
+    r_canard, r_elevator : R weights on the surfaces [1/rad²]
+    kappa : barrier weight κ (fixed, §3.3.3), > 0
+    kmax : Newton iteration cap Kmax (Alg. 3.2), 1 … 100
+    tol : residual tolerance ε of Alg. 3.2, > 0
+    alpha_ls, beta_ls : backtracking line-search parameters (Alg. 3.1)
+    reg : relative regularisation of the unweighted directions of H
+    residual_fail : a solve that stops at Kmax with ‖r‖ above this is a
+        failure (fallback), > 0. The dual residual scales with the cost gradient
+        (‖r‖ of a few hundred right after a full-stick step at Kmax = 5 is
+        normal and its u_0 is good), so only gross failures are caught here
+    qn : Kalman process-noise variances, 6 values for [α, q, θ, d1, d2, d3] (Qn)
+    rn : Kalman measurement-noise variances, 3 values for [α, q, θ] (Rn)
+    target_dyn_weight : least-squares weight of the dynamics rows of the target system
+    target_q_weight : least-squares weight of the q_r = 0 row
+    solver : ``"fast"`` (hand-written barrier solver) or ``"osqp"``
+    trim_alpha_window : samples of the α_trim moving average (thesis 2000 at
+        120 Hz; the filter runs at the law's rate, so the default 500 at 30 Hz
+        is the same 16.66 s)
+    stick : pilot stick mapping (delta / set-point)
+    canard_min_deg, canard_max_deg, elevator_min_deg, elevator_max_deg : surface
+        travel [deg] (−50 … 25, ±28.72)
+    rate_dps : surface rate limit [deg/s] (56); Δu = rate × Ts
+    """
+
+    horizon: int = 5
+    rate_hz: float = 30.0
+    q_theta: float = 400.0
+    q_gamma: float = 100.0
+    r_canard: float = 1.0
+    r_elevator: float = 2.0
+    kappa: float = 1e-5
+    kmax: int = 5
+    tol: float = 1e-6
+    alpha_ls: float = 0.01
+    beta_ls: float = 0.5
+    reg: float = 1e-6
+    residual_fail: float = 1e4
+    qn: tuple = (1e-6, 1e-6, 1e-6, 1e-5, 1e-5, 1e-6)
+    rn: tuple = (1e-6, 1e-6, 1e-6)
+    target_dyn_weight: float = 1e4
+    target_q_weight: float = 1e-4
+    solver: str = "fast"
+    trim_alpha_window: int = 500
+    stick: StickConfig = field(default_factory=StickConfig)
+    canard_min_deg: float = -50.0
+    canard_max_deg: float = 25.0
+    elevator_min_deg: float = -28.72
+    elevator_max_deg: float = 28.72
+    rate_dps: float = 56.0
+
+    def __post_init__(self):
+        N = self.horizon
+        if isinstance(N, bool) or not isinstance(N, (int, np.integer)) or not 2 <= N <= 30:
+            raise ValueError(f"horizon must be an integer in 2 … 30, got {N!r}")
+        _finite("rate_hz", self.rate_hz, 0.0, BASE_RATE_HZ, lo_open=True)
+        k = BASE_RATE_HZ / self.rate_hz
+        if abs(k - round(k)) > 1e-9:
+            raise ValueError(f"rate_hz must divide {BASE_RATE_HZ:g} Hz (120, 60, 40, 30, 24, 20, ...), got {self.rate_hz!r}")
+        for name in ("q_theta", "q_gamma"):
+            _finite(name, getattr(self, name), 0.0, 1e8)
+        for name in ("r_canard", "r_elevator"):
+            _finite(name, getattr(self, name), 0.0, 1e8, lo_open=True)
+        _finite("kappa", self.kappa, 0.0, 1.0, lo_open=True)
+        if isinstance(self.kmax, bool) or not isinstance(self.kmax, (int, np.integer)) or not 1 <= self.kmax <= 100:
+            raise ValueError(f"kmax must be an integer in 1 … 100, got {self.kmax!r}")
+        _finite("tol", self.tol, 0.0, 1.0, lo_open=True)
+        if not (isinstance(self.alpha_ls, float) and 0.0 < self.alpha_ls < 0.5):
+            raise ValueError(f"alpha_ls must be in (0, 0.5), got {self.alpha_ls!r}")
+        if not (isinstance(self.beta_ls, float) and 0.0 < self.beta_ls < 1.0):
+            raise ValueError(f"beta_ls must be in (0, 1), got {self.beta_ls!r}")
+        _finite("reg", self.reg, 1e-12, 1e-2)
+        _finite("residual_fail", self.residual_fail, 0.0, 1e12, lo_open=True)
+        _diag("qn", self.qn, 6)
+        _diag("rn", self.rn, 3)
+        _finite("target_dyn_weight", self.target_dyn_weight, 1.0, 1e8)
+        _finite("target_q_weight", self.target_q_weight, 0.0, 1e4)
+        if self.solver not in SOLVERS:
+            raise ValueError(f"solver must be one of {SOLVERS}, got {self.solver!r}")
+        w = self.trim_alpha_window
+        if isinstance(w, bool) or not isinstance(w, (int, np.integer)) or not 1 <= w <= 10**7:
+            raise ValueError(f"trim_alpha_window must be an integer in [1, 1e7] samples, got {w!r}")
+        if not isinstance(self.stick, StickConfig):
+            raise ValueError(f"stick must be a StickConfig, got {type(self.stick).__name__}")
+        for name in ("canard_min_deg", "canard_max_deg", "elevator_min_deg", "elevator_max_deg"):
+            _finite(name, getattr(self, name), -90.0, 90.0)
+        if not self.canard_min_deg < self.canard_max_deg:
+            raise ValueError("canard_min_deg must be < canard_max_deg")
+        if not self.elevator_min_deg < self.elevator_max_deg:
+            raise ValueError("elevator_min_deg must be < elevator_max_deg")
+        _finite("rate_dps", self.rate_dps, 0.0, 1000.0, lo_open=True)
+
+    @property
+    def dt_s(self) -> float:
+        return 1.0 / float(self.rate_hz)
+
+    @property
+    def lower_rad(self) -> np.ndarray:
+        return np.radians([self.canard_min_deg, self.elevator_min_deg])
+
+    @property
+    def upper_rad(self) -> np.ndarray:
+        return np.radians([self.canard_max_deg, self.elevator_max_deg])
+
+    @property
+    def rate_radps(self) -> float:
+        return math.radians(self.rate_dps)
+
+
+def prediction_model(model: LinearModel) -> LinearModel:
+    """The continuous 3-state model x = [α, q, θ], u = [δc, δe] (eq. 2.4) from ``model``
+    (θ appended as θ̇ = q when missing; other states/inputs dropped)."""
+    if not isinstance(model, LinearModel):
+        raise ValueError(f"model must be a dlc.linear_model.LinearModel, got {type(model).__name__}")
+    if model.dt_s is not None:
+        raise ValueError("model must be continuous (dt_s None); the law discretises it at its sample time")
+    for s in STATES[:2]:
+        if s not in model.state_names:
+            raise ValueError(f"model lacks state {s!r}; it has {model.state_names}")
+    for u in INPUTS:
+        if u not in model.input_names:
+            raise ValueError(f"model lacks input {u!r}; it has {model.input_names}")
+    ju = [model.input_names.index(u) for u in INPUTS]
+    if "theta_rad" in model.state_names:
+        js = [model.state_names.index(s) for s in STATES]
+        A = model.A[np.ix_(js, js)]
+        B = model.B[np.ix_(js, ju)]
+    else:
+        js = [model.state_names.index(s) for s in STATES[:2]]
+        A = np.zeros((3, 3))
+        A[:2, :2] = model.A[np.ix_(js, js)]
+        A[2, 1] = 1.0
+        B = np.zeros((3, 2))
+        B[:2] = model.B[np.ix_(js, ju)]
+    return LinearModel(A, B, STATES, INPUTS, None, dict(model.operating_point))
+
+
+@dataclass(frozen=True)
+class MPCDesign:
+    """Everything the law precomputes from the model and the configuration.
+
+    Attributes
+    ----------
+    model : continuous 3-state model; discrete : its ZOH discretisation at Ts
+    problem : the QP data (:class:`dlc.laws.fastmpc.problem.MPCProblem`)
+    Ae, Be, Ce : the disturbance-augmented model (4.17)
+    M_kf : Kalman measurement-update gain (6 × 3); K_kf = Ae M_kf is (4.18)'s gain
+    T_target : least-squares target map, [x_r; u_r] = T_target @ [−d̂; α_r; 0; θ_r]
+    config : MPCConfig
+    """
+
+    model: LinearModel
+    discrete: LinearModel
+    problem: object
+    Ae: np.ndarray
+    Be: np.ndarray
+    Ce: np.ndarray
+    M_kf: np.ndarray
+    K_kf: np.ndarray
+    T_target: np.ndarray
+    config: MPCConfig
+
+
+def design_mpc(model: LinearModel, config: MPCConfig | None = None) -> MPCDesign:
+    """Discretise, build the QP data, the Kalman filter and the target map.
+
+    Parameters
+    ----------
+    model : continuous model with states ``alpha_rad``, ``q_radps`` (``theta_rad``
+        optional) and inputs ``canard_rad``, ``elevator_rad``; in flight from
+        :func:`dlc.linearize.linearize`.
+    config : MPCConfig (default tuning)
+    """
+    cfg = config if config is not None else MPCConfig()
+    if not isinstance(cfg, MPCConfig):
+        raise ValueError(f"config must be an MPCConfig, got {type(cfg).__name__}")
+    m3 = prediction_model(model)
+    dt = cfg.dt_s
+    dm = m3.discretize(dt)
+    A, B = dm.A, dm.B
+    nx, m = 3, 2
+    pb = build_problem(A, B, np.diag([cfg.q_theta, cfg.q_gamma]), np.diag([cfg.r_canard, cfg.r_elevator]),
+                       int(cfg.horizon), dt, cfg.lower_rad, cfg.upper_rad, np.full(2, cfg.rate_radps), reg=cfg.reg)
+    # Kalman filter on the disturbance-augmented model (4.17), DARE (3.21) with Nn = 0
+    Ae = np.block([[A, np.eye(nx)], [np.zeros((nx, nx)), np.eye(nx)]])
+    Be = np.vstack([B, np.zeros((nx, m))])
+    Ce = np.hstack([np.eye(nx), np.zeros((nx, nx))])
+    Qn = np.diag(cfg.qn)
+    Rn = np.diag(cfg.rn)
+    P = scipy.linalg.solve_discrete_are(Ae.T, Ce.T, Qn, Rn)
+    M_kf = P @ Ce.T @ np.linalg.inv(Ce @ P @ Ce.T + Rn)
+    K_kf = Ae @ M_kf
+    # least-squares target (3.18)/(4.11)
+    Ms = np.block([[A - np.eye(nx), B], [np.eye(nx), np.zeros((nx, m))]])
+    W = np.diag([cfg.target_dyn_weight] * nx + [1.0, cfg.target_q_weight, 1.0])
+    T = np.linalg.pinv(W @ Ms) @ W
+    return MPCDesign(m3, dm, pb, Ae, Be, Ce, M_kf, K_kf, T, cfg)
+
+
+def _make_solver(design: MPCDesign):
+    cfg = design.config
+    if cfg.solver == "fast":
+        return FastMPCSolver(design.problem, kappa=cfg.kappa, kmax=int(cfg.kmax), tol=cfg.tol,
+                             alpha_ls=cfg.alpha_ls, beta_ls=cfg.beta_ls)
+    from dlc.laws.fastmpc.osqp_backend import OSQPBackend
+
+    return OSQPBackend(design.problem)
+
+
+class MPCLaw:
+    """The Fast MPC DLC law as a :class:`dlc.laws.base.Law`.
+
+    Parameters
+    ----------
+    design : :class:`MPCDesign` from :func:`design_mpc`, or a continuous
+        :class:`LinearModel` (then designed with ``config``)
+    config : used when ``design`` is a model
+    name : law name in the record
+
+    Attributes
+    ----------
+    fallback_count : samples whose solve failed (a fallback flew instead)
+    plan_fallback_count, lq_fallback_count, hold_fallback_count : by kind
+    invalid_count : updates with a non-finite measurement (commands held)
+    status : last solver status name
+    """
+
+    def __init__(self, design, config: MPCConfig | None = None, name: str = "mpc"):
+        if isinstance(design, LinearModel):
+            design = design_mpc(design, config)
+        if not isinstance(design, MPCDesign):
+            raise ValueError(f"design must be an MPCDesign or a LinearModel, got {type(design).__name__}")
+        self.design = design
+        self.config = design.config
+        self.name = name
+        self.rate_hz = float(self.config.rate_hz)
+        self.dt_s = self.config.dt_s
+        self.solver = _make_solver(design)
+        self.stick = StickMapper(self.config.stick)
+        self.alpha_trim = MovingAverage(self.config.trim_alpha_window)
+        self.fallback_count = 0
+        self.plan_fallback_count = 0
+        self.lq_fallback_count = 0
+        self.hold_fallback_count = 0
+        self.invalid_count = 0
+        self._lq = None
+        self._lq_engaged = False
+        self._fail_next = 0  # test hook: force this many failed solves
+        self._engaged = False
+        self._zero()
+
+    def _zero(self):
+        self.xe = np.zeros(6)  # [x̂; d̂]
+        self.u_dev = np.zeros(2)  # applied command, deviation from u0
+        self.u0 = np.zeros(2)
+        self.theta0_rad = 0.0
+        self.gamma0_rad = 0.0
+        self.alpha_bias_rad = 0.0
+        self.gamma_ref_rad = 0.0
+        self.xr = np.zeros(3)
+        self.ur = np.zeros(2)
+        self.x_meas = np.zeros(3)
+        self._plan = np.zeros((self.config.horizon, 2))
+        self._plan_next = self.config.horizon  # index of the next unused move (none)
+        self.status = "none"
+        self.iterations = 0
+        self.residual = 0.0
+        self.solve_us = 0.0
+        self.source = 0  # 0 mpc, 1 shifted plan, 2 lq, 3 hold
+
+    def force_failures(self, count: int) -> None:
+        """Test hook: treat the next ``count`` solves as failed."""
+        if isinstance(count, bool) or not isinstance(count, int) or count < 0:
+            raise ValueError(f"count must be an integer ≥ 0, got {count!r}")
+        self._fail_next = count
+
+    # -- Law protocol ---------------------------------------------------------
+    def reset(self, meas: Measurement) -> None:
+        """Engage at ``meas``: θ₀, γ₀, the surface positions and Δα = 0 become the
+        reference point; the filter starts at steady state (bumpless)."""
+        vals = (meas.alpha_rad, meas.q_radps, meas.theta_rad, meas.gamma_rad, meas.canard_rad, meas.elevator_rad)
+        if not all(math.isfinite(v) for v in vals):
+            raise ValueError(f"cannot engage the MPC law on a non-finite measurement: {vals}")
+        self._zero()
+        a_trim = meas.alpha_trim_rad if math.isfinite(meas.alpha_trim_rad) else meas.alpha_rad
+        self.alpha_trim.reset(a_trim)
+        self.alpha_bias_rad = float(meas.alpha_rad - a_trim)
+        self.stick = StickMapper(self.config.stick)
+        self.stick.reset(meas.gamma_rad)
+        self.theta0_rad = float(meas.theta_rad)
+        self.gamma0_rad = float(meas.gamma_rad)
+        self.gamma_ref_rad = float(meas.gamma_rad)
+        cfg = self.config
+        self.u0 = np.clip(np.array([meas.canard_rad, meas.elevator_rad], dtype=float), cfg.lower_rad, cfg.upper_rad)
+        x = np.array([0.0, meas.q_radps, 0.0])
+        A = self.design.discrete.A
+        self.xe[:3] = x
+        self.xe[3:] = x - A @ x  # x is a steady state with u = 0
+        self.x_meas = x
+        self.solver.reset()
+        self._lq_engaged = False
+        self._engaged = True
+
+    def _limits_dev(self):
+        cfg = self.config
+        return cfg.lower_rad - self.u0, cfg.upper_rad - self.u0
+
+    def update(self, meas: Measurement, pilot: PilotInput) -> Commands:
+        """One sample: filter, target, solve, fallback, limits."""
+        if not self._engaged:
+            self.reset(meas)
+        vals = (meas.alpha_rad, meas.q_radps, meas.theta_rad)
+        if not all(math.isfinite(v) for v in vals):
+            self.invalid_count += 1
+            return self._commands()
+        d = self.design
+        a_trim = self.alpha_trim.update(meas.alpha_trim_rad)  # holds on NaN
+        self.gamma_ref_rad = self.stick.update(pilot.pitch_stick, self.dt_s)
+        y = np.array([meas.alpha_rad - a_trim - self.alpha_bias_rad, meas.q_radps, meas.theta_rad - self.theta0_rad])
+        self.x_meas = y
+        # Kalman: measurement update of the prediction made last sample (4.18)
+        xe = self.xe + d.M_kf @ (y - self.xe[:3])
+        if not np.all(np.isfinite(xe)):
+            self.invalid_count += 1
+            xe = np.concatenate([y, np.zeros(3)])
+        self.xe = xe
+        x_hat = xe[:3]
+        d_hat = xe[3:]
+        # target (3.18)/(4.11), least squares
+        r_theta = 0.0
+        r_gamma = self.gamma_ref_rad - self.gamma0_rad
+        rhs = np.concatenate([-d_hat, [r_theta - r_gamma, 0.0, r_theta]])
+        t = d.T_target @ rhs
+        xr, ur = t[:3], t[3:]
+        lo, hi = self._limits_dev()
+        # an unreachable target is clipped into the amplitude limits (the QP stays consistent)
+        ur = np.clip(ur, lo, hi)
+        self.xr, self.ur = xr, ur
+        u_prev = self.u_dev
+        t0 = time.perf_counter()
+        st = self.solver.solve(x_hat, u_prev, d_hat, xr, ur, shift=True)
+        self.solve_us = (time.perf_counter() - t0) * 1e6
+        info = self.solver.last
+        self.status = STATUS_NAMES[st]
+        self.iterations = int(info["iterations"])
+        self.residual = float(info["residual"])
+        ok = st <= STATUS_MAX_ITER and math.isfinite(self.residual)
+        if st == STATUS_MAX_ITER and self.residual > self.config.residual_fail:
+            ok = False
+        u_new = None
+        if ok:
+            plan = self.solver.plan_u()
+            if np.all(np.isfinite(plan)):
+                u_new = plan[0]
+                self._plan = plan
+                self._plan_next = 1
+                self.source = 0
+            else:
+                ok = False
+        if self._fail_next > 0:
+            self._fail_next -= 1
+            ok = False
+            u_new = None
+            self.status = "forced_failure"
+        if not ok:
+            u_new = self._fallback(meas, pilot)
+        else:
+            self._lq_engaged = False
+        # the applied command always meets the rate (vs last applied) and position limits
+        du = self.config.rate_radps * self.dt_s
+        u = np.clip(u_new, u_prev - du, u_prev + du)
+        u = np.clip(u, lo, hi)
+        self.u_dev = u
+        # Kalman time update with the applied command (4.18)
+        self.xe = d.Ae @ self.xe + d.Be @ u
+        return self._commands()
+
+    def _fallback(self, meas, pilot) -> np.ndarray:
+        self.fallback_count += 1
+        if self._plan_next < self.config.horizon:
+            u = self._plan[self._plan_next].copy()
+            self._plan_next += 1
+            self.plan_fallback_count += 1
+            self.source = 1
+            self.solver.reset()
+            return u
+        try:
+            lq = self._lq_law()
+            if not self._lq_engaged:
+                lq.reset(meas)
+                self._lq_engaged = True
+            cmd = lq.update(meas, pilot)
+            u = np.array([cmd.canard_rad, cmd.elevator_rad]) - self.u0
+            if np.all(np.isfinite(u)):
+                self.lq_fallback_count += 1
+                self.source = 2
+                self.solver.reset()
+                return u
+        except Exception:  # noqa: BLE001 - the LQ law unavailable: hold
+            self._lq = False
+        self.hold_fallback_count += 1
+        self.source = 3
+        self.solver.reset()
+        return self.u_dev.copy()
+
+    def _lq_law(self):
+        if self._lq is None:
+            from dlc.laws.lq import LQConfig, LQLaw, design_lq  # lazily: the LQ law is only a fallback
+
+            self._lq = LQLaw(design_lq(self.design.model, LQConfig(rate_hz=self.rate_hz,
+                                                                   stick=self.config.stick)), name="mpc_fallback_lq")
+        if self._lq is False:
+            raise RuntimeError("LQ fallback unavailable")
+        return self._lq
+
+    def _commands(self) -> Commands:
+        u = self.u0 + self.u_dev
+        return Commands(canard_rad=float(u[0]), elevator_rad=float(u[1]))
+
+    def telemetry(self) -> dict:
+        """Flat dict for the record."""
+        return {
+            "mpc_gamma_ref_rad": float(self.gamma_ref_rad),
+            "mpc_theta_ref_rad": float(self.theta0_rad),
+            "mpc_canard_cmd_rad": float(self.u0[0] + self.u_dev[0]),
+            "mpc_elevator_cmd_rad": float(self.u0[1] + self.u_dev[1]),
+            "mpc_dalpha_rad": float(self.x_meas[0]),
+            "mpc_dhat_alpha": float(self.xe[3]),
+            "mpc_dhat_q": float(self.xe[4]),
+            "mpc_dhat_theta": float(self.xe[5]),
+            "mpc_status": float(STATUS_NAMES.index(self.status)) if self.status in STATUS_NAMES else -1.0,
+            "mpc_iterations": float(self.iterations),
+            "mpc_residual": float(self.residual),
+            "mpc_solve_us": float(self.solve_us),
+            "mpc_source": float(self.source),
+            "mpc_fallback_count": float(self.fallback_count),
+            "mpc_lq_fallback_count": float(self.lq_fallback_count),
+            "mpc_alpha_trim_smooth_rad": float(self.alpha_trim.value),
+        }
+
+
+# ---------------------------------------------------------------------------
+# registry: "mpc" and "mpc-osqp" -> [MPCLaw, AutoThrottle, Lateral]
+# ---------------------------------------------------------------------------
+
+
+def config_from_args(args, solver: str = "fast") -> MPCConfig:
+    """MPCConfig from an argparse namespace (``--horizon``, ``--mpc-rate``, ``--kmax``,
+    ``--stick-mode`` when present)."""
+    kw = {"solver": solver}
+    if args is not None:
+        h = getattr(args, "horizon", None)
+        if h is not None:
+            kw["horizon"] = int(h)
+        r = getattr(args, "mpc_rate", None)
+        if r is not None:
+            kw["rate_hz"] = float(r)
+        k = getattr(args, "kmax", None)
+        if k is not None:
+            kw["kmax"] = int(k)
+        mode = getattr(args, "stick_mode", None)
+        if mode is not None:
+            kw["stick"] = StickConfig(mode=mode)
+    return MPCConfig(**kw)
+
+
+def make_mpc_laws(sim, trim, args=None, solver: str = "fast", config: MPCConfig | None = None) -> list:
+    """Factory for the registry: [MPCLaw, AutoThrottle, LateralLaw] designed from
+    our linearisation of ``sim`` at ``trim``."""
+    from dlc.laws.autothrottle import AutoThrottle
+    from dlc.laws.lateral import LateralLaw
+    from dlc.linearize import linearize
+
+    cfg = config if config is not None else config_from_args(args, solver)
+    model = linearize(sim, trim, states=STATES, inputs=INPUTS, actuators=False)
+    return [MPCLaw(design_mpc(model, cfg), name="mpc" if cfg.solver == "fast" else "mpc-osqp"),
+            AutoThrottle(), LateralLaw()]
+
+
+def _register():
+    from dlc.laws.registry import register_law
+
+    register_law("mpc", lambda sim, trim, args=None: make_mpc_laws(sim, trim, args, "fast"))
+    register_law("mpc-osqp", lambda sim, trim, args=None: make_mpc_laws(sim, trim, args, "osqp"))
+
+
+_register()
