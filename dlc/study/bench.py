@@ -1,0 +1,93 @@
+"""Throughput benchmark of the study runner: ``python -m dlc.study.bench [--json]``.
+
+Flies the same ``N`` approaches (``scripts/landing_default.toml`` by default,
+seeds 1 … N, one law) with 1 local worker process and with 2, alternating,
+``--repeat`` times, each in a fresh temporary output folder (nothing is
+resumed); the best wall time of each is used. Reports
+
+* ``approaches_per_core_minute_1`` = N / (wall time with 1 worker [min]);
+* ``approaches_per_core_minute_2`` = N / (2 × wall time with 2 workers [min]);
+* ``speedup_2_workers`` = wall(1 worker) / wall(2 workers) (goal ≥ 1.8);
+* ``sim_s_per_wall_s_1`` = simulated seconds per wall-clock second, 1 worker.
+
+Wall time includes the process pool start-up, JSBSim loading and trim of
+every run. The numbers depend on what else runs on the machine: the
+``cpu_count`` and the 1-minute load average before the run are reported.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import os
+import sys
+import tempfile
+import time
+
+from dlc.study import runner
+from dlc.study.scenario import load_scenario
+
+
+def _once(sc, w: int) -> tuple[float, list]:
+    with tempfile.TemporaryDirectory(prefix="dlc-bench-") as d:
+        t0 = time.perf_counter()
+        rows = runner.run_study(runner.plan([sc]), d, workers=w, progress=False)
+        return time.perf_counter() - t0, rows
+
+
+def bench(n: int = 6, law: str = "conventional", scenario: str = "landing_default", workers=(1, 2),
+          repeat: int = 3) -> dict:
+    """Run the benchmark; returns the numbers (see the module docstring).
+
+    The 1- and 2-worker measurements alternate ``repeat`` times and the best
+    (smallest) wall time of each is used, which filters out some of the load
+    other processes put on a shared machine.
+    """
+    sc = load_scenario(scenario).replace(laws=(law,), seeds=tuple(range(1, n + 1)))
+    out: dict = {"scenario": sc.name, "law": law, "approaches": n, "repeat": repeat, "cpu_count": os.cpu_count(),
+                 "load_avg_1min_before": round(os.getloadavg()[0], 2)}
+    walls: dict[int, list] = {w: [] for w in workers}
+    rows_of: dict[int, list] = {}
+    for _ in range(repeat):
+        for w in workers:
+            t, rows = _once(sc, w)
+            walls[w].append(t)
+            rows_of[w] = rows
+    for w in workers:
+        best = min(walls[w])
+        out[f"wall_s_{w}"] = round(best, 3)
+        out[f"wall_s_{w}_all"] = [round(x, 3) for x in walls[w]]
+        out[f"ok_{w}"] = sum(r["status"] == "ok" for r in rows_of[w])
+        out[f"approaches_per_core_minute_{w}"] = round(n / (w * best / 60.0), 2)
+    sim_s = sum(float(r["sim_time_s"] or 0.0) for r in rows_of[workers[0]])
+    out["sim_s_total"] = round(sim_s, 1)
+    out[f"sim_s_per_wall_s_{workers[0]}"] = round(sim_s / min(walls[workers[0]]), 1)
+    if len(workers) > 1:
+        out[f"speedup_{workers[1]}_workers"] = round(min(walls[workers[0]]) / min(walls[workers[1]]), 3)
+    out["load_avg_1min_after"] = round(os.getloadavg()[0], 2)
+    return out
+
+
+def main(argv=None) -> int:
+    p = argparse.ArgumentParser(prog="python -m dlc.study.bench", description=__doc__.split("\n\n")[0])
+    p.add_argument("--n", type=int, default=6, help="approaches per measurement (default 6)")
+    p.add_argument("--repeat", type=int, default=3, help="alternating repetitions, best kept (default 3)")
+    p.add_argument("--law", default="conventional", help="law to fly (default conventional)")
+    p.add_argument("--scenario", default="landing_default", help="scenario file or name (default landing_default)")
+    p.add_argument("--json", action="store_true", help="print JSON")
+    a = p.parse_args(argv)
+    if not 1 <= a.n <= 10000:
+        p.error(f"--n must be 1 … 10000, got {a.n}")
+    if not 1 <= a.repeat <= 100:
+        p.error(f"--repeat must be 1 … 100, got {a.repeat}")
+    res = bench(a.n, a.law, a.scenario, repeat=a.repeat)
+    if a.json:
+        print(json.dumps(res, indent=2))
+    else:
+        for k, v in res.items():
+            print(f"{k:32s} {v}")
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
