@@ -1,0 +1,72 @@
+"""The dlc command line: help, errors, fly --json smoke test, bench --json."""
+
+import json
+import subprocess
+import sys
+
+import pytest
+
+from dlc import cli
+
+
+def test_help_lists_commands(capsys):
+    with pytest.raises(SystemExit) as exc:
+        cli.main(["--help"])
+    assert exc.value.code == 0
+    out = capsys.readouterr().out
+    assert "fly" in out and "bench" in out
+
+
+def test_python_dash_m_dlc_help():
+    r = subprocess.run([sys.executable, "-m", "dlc", "fly", "--help"], capture_output=True, text=True, timeout=120)
+    assert r.returncode == 0
+    assert "--json" in r.stdout and "--duration-s" in r.stdout
+
+
+@pytest.mark.parametrize("argv", [["fly", "--bogus"], ["no-such-command"], ["fly", "--duration-s", "abc"],
+                                  ["fly", "--surfaces", "canard5"]])
+def test_bad_options_are_argparse_errors(argv, capsys):
+    with pytest.raises(SystemExit) as exc:
+        cli.main(argv)
+    assert exc.value.code == 2
+    assert "error" in capsys.readouterr().err
+
+
+def test_unknown_law_is_an_error(tmp_path, capsys):
+    rc = cli.main(["fly", "--law", "no-such-law", "--duration-s", "1", "--out", str(tmp_path)])
+    assert rc == 2
+    assert "no-such-law" in capsys.readouterr().err
+
+
+def test_no_command_prints_help(capsys):
+    assert cli.main([]) == 2
+    assert "usage" in capsys.readouterr().out
+
+
+def test_fly_json_smoke(tmp_path, capsys):
+    rc = cli.main(["fly", "--json", "--duration-s", "8", "--out", str(tmp_path)])
+    assert rc == 0
+    out = capsys.readouterr().out.strip().splitlines()
+    assert len(out) == 1
+    s = json.loads(out[0])
+    for key in ("law", "duration_s", "final_altitude_m", "max_abs_dtheta_deg", "touchdown"):
+        assert key in s
+    assert s["law"] == "conventional"
+    assert s["duration_s"] == pytest.approx(8.0, abs=0.01)
+    assert s["touchdown"] is None
+    # 3 s of the glide after 5 s level: below the start altitude, nose moved a little
+    assert 560.0 < s["final_altitude_m"] < 600.0
+    assert 0.0 < s["max_abs_dtheta_deg"] < 10.0
+    assert (tmp_path / "approach.csv").stat().st_size > 1000
+    assert (tmp_path / "approach.png").stat().st_size > 10000
+    header = (tmp_path / "approach.csv").read_text().splitlines()[0]
+    assert "altitude_m" in header and "gamma_rad" in header and "pilot_pitch_stick [norm]" in header
+
+
+def test_bench_json(capsys):
+    rc = cli.main(["bench", "--json", "--duration-s", "0.5", "--repeats", "1"])
+    assert rc == 0
+    res = json.loads(capsys.readouterr().out)
+    for key in ("jsbsim_steps_per_s", "loop_steps_per_s", "loop_cost_ratio"):
+        assert res[key] > 0
+    assert res["loop_cost_ratio"] == pytest.approx(res["jsbsim_steps_per_s"] / res["loop_steps_per_s"], rel=1e-9)
