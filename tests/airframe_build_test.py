@@ -145,3 +145,33 @@ def test_tail_strike_attitude_is_plausible():
     main, tail = c["LEFT_MLG"], c["TAIL"]
     angle = math.degrees(math.atan2(tail.z_m - main.z_m, tail.x_m - main.x_m))
     assert 12.0 < angle < 16.0
+
+
+def test_touchdown_on_the_main_wheels_and_braked_rollout():
+    """3 m/s sink at 70 m/s, nose up: mains touch first, the struts hold, brakes stop it straight."""
+    fdm = _load()
+    fdm["ic/h-agl-ft"] = 2.65 / FT
+    fdm["ic/vt-fps"] = 70.0 / FT
+    fdm["ic/alpha-deg"] = 10.0
+    fdm["ic/gamma-deg"] = -math.degrees(math.asin(3.0 / 70.0))
+    fdm["ic/psi-true-deg"] = 0.0
+    fdm.run_ic()
+    fdm["fcs/throttle-cmd-norm"] = 0.0
+    dt = fdm.get_delta_t()
+    first = None
+    max_compression_m = 0.0
+    for i in range(int(round(25.0 / dt))):
+        fdm.run()
+        wow = [fdm[f"gear/unit[{k}]/WOW"] for k in range(3)]
+        if first is None and any(wow):
+            first = wow
+        if i * dt > 3.0:
+            fdm["fcs/left-brake-cmd-norm"] = 1.0
+            fdm["fcs/right-brake-cmd-norm"] = 1.0
+        max_compression_m = max(max_compression_m, *(fdm[f"gear/unit[{k}]/compression-ft"] * FT for k in range(3)))
+        assert -3.0 < fdm["attitude/theta-deg"] < 15.0
+    assert first == [0, 1, 1]
+    assert max_compression_m < 0.4
+    assert fdm["velocities/vg-fps"] * FT < 0.5
+    assert abs(fdm["attitude/psi-deg"]) < 1.0 or abs(fdm["attitude/psi-deg"] - 360.0) < 1.0
+    assert all(fdm[f"gear/unit[{k}]/WOW"] == 1 for k in range(3))

@@ -36,8 +36,8 @@
     aft of the c.g. (about 10 % of the weight on the nose wheel), track 2.4 m, wheel
     contact 1.65 m below the c.g. with the struts extended; tail-strike pitch attitude
     about 14 deg, wing-tip strike bank about 26 deg. Span of the wing-tip contacts from the
-    ADMIRE reference span (10 m). Linear struts: main 350 kN/m, 45 kN s/m; nose 100 kN/m,
-    12 kN s/m. Brakes on the main wheels (LEFT/RIGHT groups), nose-wheel steering +-45 deg
+    ADMIRE reference span (10 m). Linear struts: main 350 kN/m, 45 kN s/m; nose 200 kN/m,
+    16 kN s/m. Brakes on the main wheels (LEFT/RIGHT groups), nose-wheel steering +-45 deg
     from the pedals (fcs/rudder-cmd-norm) on the ground. Retraction 5 s via gear/gear-cmd-norm.
   * Simplified: no thrust vectoring, no air brake, no ground effect, no gear drag beyond
     the ADMIRE gear increments, landing gear treated as one flag (gear position) in the aerodata.
@@ -98,8 +98,8 @@
       <static_friction>0.8</static_friction>
       <dynamic_friction>0.5</dynamic_friction>
       <rolling_friction>0.02</rolling_friction>
-      <spring_coeff unit="LBS/FT">6852.1766</spring_coeff>
-      <damping_coeff unit="LBS/FT/SEC">822.26119</damping_coeff>
+      <spring_coeff unit="LBS/FT">13704.353</spring_coeff>
+      <damping_coeff unit="LBS/FT/SEC">1096.3483</damping_coeff>
       <max_steer unit="DEG">45</max_steer>
       <brake_group>NONE</brake_group>
       <retractable>1</retractable>

@@ -133,7 +133,7 @@ def contacts(af: Airframe) -> tuple:
     nose_x = main_x - 5.30
     z_wheel = af.cg_z_m - 1.65
     return (
-        Contact("NOSE_LG", "BOGEY", nose_x, 0.0, z_wheel, 1.0e5, 1.2e4,
+        Contact("NOSE_LG", "BOGEY", nose_x, 0.0, z_wheel, 2.0e5, 1.6e4,
                 max_steer_deg=45.0, brake_group="NONE", retractable=True),
         Contact("LEFT_MLG", "BOGEY", main_x, -1.20, z_wheel, 3.5e5, 4.5e4,
                 brake_group="LEFT", retractable=True),
@@ -174,8 +174,8 @@ HEADER_NOTES = """
     aft of the c.g. (about 10 % of the weight on the nose wheel), track 2.4 m, wheel
     contact 1.65 m below the c.g. with the struts extended; tail-strike pitch attitude
     about 14 deg, wing-tip strike bank about 26 deg. Span of the wing-tip contacts from the
-    ADMIRE reference span (10 m). Linear struts: main 350 kN/m, 45 kN s/m; nose 100 kN/m,
-    12 kN s/m. Brakes on the main wheels (LEFT/RIGHT groups), nose-wheel steering +-45 deg
+    ADMIRE reference span (10 m). Linear struts: main 350 kN/m, 45 kN s/m; nose 200 kN/m,
+    16 kN s/m. Brakes on the main wheels (LEFT/RIGHT groups), nose-wheel steering +-45 deg
     from the pedals (fcs/rudder-cmd-norm) on the ground. Retraction 5 s via gear/gear-cmd-norm.
   * Simplified: no thrust vectoring, no air brake, no ground effect, no gear drag beyond
     the ADMIRE gear increments, landing gear treated as one flag (gear position) in the aerodata.
