@@ -52,8 +52,9 @@ def test_protocol():
 
 
 def test_holds_speed_through_a_climb_step():
-    """A +3° flight-path step (DLC) at 5 s: the speed stays close and returns."""
-    law = AutoThrottle()
+    """A +3° flight-path step (DLC) at 5 s: the speed stays close and returns.
+    The feedforward matched to this plant (no surface drag) is m g / dT/du."""
+    law = AutoThrottle(AutoThrottleConfig(kgamma_per_rad=M_KG * G / DTDU_N))
     r = fly(law, 80.0, gamma_of_t=lambda t: math.radians(3.0) if t > 5 else 0.0)
     assert np.max(np.abs(r["v"] - V0)) < 2.0
     assert abs(r["v"][-1] - V0) < 0.2

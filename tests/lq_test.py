@@ -82,7 +82,7 @@ def test_antiwindup_sign_command_follows_saturation():
     about 22°): with anti-windup the unsaturated command stays near the
     saturated one; without, it winds up and γ overshoots (thesis fig. 5.28 vs 5.29)."""
     lim = SurfaceLimits(canard_min_deg=-18.0, canard_max_deg=18.0)
-    cfg = LQConfig(limits=lim)
+    cfg = LQConfig(limits=lim, governor=False)  # the governor would keep the canard off its limit
     d, _, r_aw = fly(cfg, t_on=1.0, t_off=6.0, duration=12.0)
     # Li Kaw is positive definite: the feedback drives ū towards ū_sat
     assert np.all(np.linalg.eigvals(d.Li @ d.Kaw).real > 0)

@@ -11,14 +11,16 @@ back-calculation anti-windup::
 The plant is throttle → engine lag (2 s, BUILDUP §9) → thrust → V̇ = (T − D
 − W sin γ)/m. At approach (600 m, 95 m/s, nominal mass 9100 kg) the thrust
 slope is about 68 kN per unit throttle (BUILDUP §9 sample values), so
-V̇ ≈ 7.5 m/s² per unit throttle after the lag. Kp = 0.05 /(m/s) puts the
-speed-loop crossover near 0.3 rad/s, well below the engine's 0.5 rad/s, with
-about 60° phase margin before the integrator; Ki = 0.003 puts the PI zero
-at 0.06 rad/s, a factor 5 below crossover (costs about 11° of phase). On
-the point-mass model of ``tests/autothrottle_test.py`` a 5 m/s reference
-step overshoots by about 1 m/s. The feedforward
-Kγ = m g / (dT/du) ≈ 1.3 per rad supplies the thrust a flight-path change
-needs (W sin γ), so DLC manoeuvres do not first have to build a speed error.
+V̇ ≈ 7.5 m/s² per unit throttle after the lag. Kp = 0.06 /(m/s) puts the
+speed-loop crossover near 0.35 rad/s, below the engine's 0.5 rad/s, with
+about 55° phase margin before the integrator; Ki = 0.005 puts the PI zero
+at 0.08 rad/s, a factor 4 below crossover (costs about 13° of phase). The
+feedforward Kγ supplies the thrust a flight-path change needs, so DLC
+manoeuvres do not first have to build a speed error: m g / (dT/du) ≈ 1.3
+per rad covers W sin γ alone; we use 3.0 per rad because a DLC climb also
+deflects the canard and elevator by 20° and 10° and their drag roughly
+doubles the throttle needed (measured on the aircraft: the +3° DLC step
+needs throttle 0.29 against 0.10 at trim).
 
 The law never imports JSBSim and only commands ``throttle_norm``.
 """
@@ -48,9 +50,9 @@ class AutoThrottleConfig:
     rate_hz : update rate [Hz] dividing 120 (thesis 120 Hz)
     """
 
-    kp_per_mps: float = 0.05
-    ki_per_mps_s: float = 0.003
-    kgamma_per_rad: float = 1.3
+    kp_per_mps: float = 0.06
+    ki_per_mps_s: float = 0.005
+    kgamma_per_rad: float = 3.0
     kt_per_s: float = 2.0
     throttle_min: float = 0.0
     throttle_max: float = 1.0

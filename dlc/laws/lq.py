@@ -122,6 +122,13 @@ class LQConfig:
         (d/dt(−Li xi) = −kaw_per_s (ū − ū_sat) while saturated). The
         structure of Li⁻¹ decides how much a saturated canard bleeds iθ
         versus iγ (thesis §4.1.3 chooses those splits by hand).
+    governor : limit the γ reference so the canard keeps ``canard_headroom_deg``
+        to its limit (see :class:`LQLaw`). Our addition: the statically
+        unstable airframe needs the canard for pitch balance; when the canard
+        saturates the law loses θ and, for long, the aircraft (thesis §2.2:
+        "the desired reference might not be possible to reach if Δθ = 0").
+    canard_headroom_deg : canard margin kept by the governor [deg], [0, 20].
+    governor_per_s : integral gain of the governor [1/s], (0, 100].
     rate_hz : update rate [Hz], must divide 120 (thesis: 120 Hz).
     trim_alpha_window : samples of the α_trim moving average (thesis 2000 =
         16.66 s at 120 Hz).
@@ -139,6 +146,9 @@ class LQConfig:
     feedforward_a: float = 0.7
     antiwindup: bool = True
     kaw_per_s: float = 10.0
+    governor: bool = True
+    canard_headroom_deg: float = 2.0
+    governor_per_s: float = 3.0
     rate_hz: float = 120.0
     trim_alpha_window: int = DEFAULT_WINDOW
     stick: StickConfig = field(default_factory=StickConfig)
@@ -157,6 +167,10 @@ class LQConfig:
             raise ValueError(f"feedforward_a must be in [0, 1], got {self.feedforward_a!r}")
         if not (isinstance(self.kaw_per_s, (int, float)) and 0.0 <= self.kaw_per_s <= 1000.0):
             raise ValueError(f"kaw_per_s must be in [0, 1000] 1/s, got {self.kaw_per_s!r}")
+        if not (isinstance(self.canard_headroom_deg, (int, float)) and 0.0 <= self.canard_headroom_deg <= 20.0):
+            raise ValueError(f"canard_headroom_deg must be in [0, 20] deg, got {self.canard_headroom_deg!r}")
+        if not (isinstance(self.governor_per_s, (int, float)) and 0.0 < self.governor_per_s <= 100.0):
+            raise ValueError(f"governor_per_s must be in (0, 100] 1/s, got {self.governor_per_s!r}")
         if not (isinstance(self.rate_hz, (int, float)) and self.rate_hz > 0 and _divides_base(self.rate_hz)):
             raise ValueError(f"rate_hz must divide {BASE_RATE_HZ:g} Hz (120, 60, 40, 30, ...), got {self.rate_hz!r}")
         w = self.trim_alpha_window
@@ -185,6 +199,8 @@ class LQDesign:
     Rf : feedforward matrix [3×3] (eq. 4.7)
     A_aug, B_aug : the augmented design model (eq. 4.1)
     closed_loop_poles : eigenvalues of A_aug − B_aug [L Li] [1/s]
+    u_per_gamma : steady-state [canard, elevator] change per rad of Δγ at
+        constant θ (B_αq⁻¹ A_αq[:, α], from Δα = −Δγ, q = 0) [rad/rad]
     model : the 3-state design model
     config : the configuration used
     """
@@ -196,6 +212,7 @@ class LQDesign:
     A_aug: np.ndarray
     B_aug: np.ndarray
     closed_loop_poles: np.ndarray
+    u_per_gamma: np.ndarray
     model: LinearModel
     config: LQConfig
 
@@ -290,7 +307,9 @@ def design_lq(model: LinearModel, config: LQConfig | None = None) -> LQDesign:
     else:
         Kaw = np.zeros((2, 2))
     Rf = cfg.feedforward_a * np.diag([-1.0, 0.0, -1.0])  # eq. 4.7
-    return LQDesign(L, Li, Kaw, Rf, Aa, Ba, E, m3, cfg)
+    # steady state at constant θ: A_αq [Δα; 0] + B_αq u = 0 with Δα = −Δγ
+    u_per_gamma = np.linalg.solve(m3.B[:2], m3.A[:2, 0])
+    return LQDesign(L, Li, Kaw, Rf, Aa, Ba, E, u_per_gamma, m3, cfg)
 
 
 def saturate(u_cmd: np.ndarray, u_prev: np.ndarray, dt_s: float, limits: SurfaceLimits) -> np.ndarray:
@@ -336,6 +355,8 @@ class LQLaw:
         self.theta0_rad = 0.0
         self.gamma0_rad = 0.0
         self.gamma_ref_rad = 0.0
+        self.gamma_ref_eff_rad = 0.0
+        self.governor_rad = 0.0
         self.x = np.zeros(3)
 
     # -- Law protocol -------------------------------------------------------
@@ -353,6 +374,7 @@ class LQLaw:
         self.theta0_rad = float(meas.theta_rad)
         self.gamma0_rad = float(meas.gamma_rad)
         self.gamma_ref_rad = float(meas.gamma_rad)
+        self.gamma_ref_eff_rad = float(meas.gamma_rad)
         self.u0 = np.array([meas.canard_rad, meas.elevator_rad], dtype=float)
         lim = self.config.limits
         self.u0 = np.clip(self.u0, lim.lower_rad, lim.upper_rad)
@@ -376,13 +398,14 @@ class LQLaw:
             return self._commands()
         a_trim = self.alpha_trim.update(meas.alpha_trim_rad)  # holds on NaN
         self.gamma_ref_rad = self.stick.update(pilot.pitch_stick, self.dt_s)
+        self.gamma_ref_eff_rad = self._govern(self.gamma_ref_rad - self.gamma0_rad) + self.gamma0_rad
         # integrators, forward Euler with last step's saturation error (eq. 4.4, 4.9)
-        e = np.array([self.theta0_rad - meas.theta_rad, self.gamma_ref_rad - meas.gamma_rad])
+        e = np.array([self.theta0_rad - meas.theta_rad, self.gamma_ref_eff_rad - meas.gamma_rad])
         self.xi = self.xi + self.dt_s * (e + d.Kaw @ (self.u_unsat - self.u_sat))
         x = np.array([meas.alpha_rad - a_trim, meas.q_radps, meas.theta_rad - self.theta0_rad])
         self.x = x
         r_theta = 0.0
-        r_gamma = self.gamma_ref_rad - self.gamma0_rad  # deviation from γ at engage
+        r_gamma = self.gamma_ref_eff_rad - self.gamma0_rad  # deviation from γ at engage
         r = np.array([r_theta - r_gamma, 0.0, r_theta])  # eq. 4.6: rα = rθ − rγ, rq = 0
         u = self.u0 - d.L @ (x + d.Rf @ r) - d.Li @ self.xi  # eq. 4.5
         if not np.all(np.isfinite(u)):
@@ -392,6 +415,34 @@ class LQLaw:
         self.u_sat = saturate(u, self.u_sat, self.dt_s, self.config.limits)
         return self._commands()
 
+    def _govern(self, dgamma_cmd: float) -> float:
+        """Canard-headroom reference governor (our addition, see LQConfig.governor).
+
+        The reduction g ≥ 0 of |Δγ| integrates the canard command's excess
+        over (limit − headroom) in the direction the command drives it,
+        scaled by the steady-state canard per γ (``u_per_gamma``), and
+        shrinks again when the canard is back inside: ġ = k (δc − δc_soft) / |∂δc/∂γ|,
+        0 ≤ g ≤ |Δγ_cmd|. Returns the governed Δγ reference [rad]."""
+        cfg = self.config
+        if not cfg.governor or dgamma_cmd == 0.0:
+            self.governor_rad = 0.0
+            return dgamma_cmd
+        dirn = math.copysign(1.0, dgamma_cmd)
+        gain = float(self.design.u_per_gamma[0])
+        if gain == 0.0:
+            return dgamma_cmd
+        canard_dir = math.copysign(1.0, gain) * dirn  # +1: the canard moves TED-positive
+        h = math.radians(cfg.canard_headroom_deg)
+        lim = cfg.limits
+        uc = float(self.u_unsat[0])
+        if canard_dir > 0:
+            excess = uc - (lim.upper_rad[0] - h)
+        else:
+            excess = (lim.lower_rad[0] + h) - uc
+        self.governor_rad += self.dt_s * cfg.governor_per_s * excess / abs(gain)
+        self.governor_rad = min(max(self.governor_rad, 0.0), abs(dgamma_cmd))
+        return dgamma_cmd - dirn * self.governor_rad
+
     def _commands(self) -> Commands:
         return Commands(canard_rad=float(self.u_sat[0]), elevator_rad=float(self.u_sat[1]))
 
@@ -400,6 +451,7 @@ class LQLaw:
         commands, integrator states, the smoothed α_trim."""
         return {
             "lq_gamma_ref_rad": float(self.gamma_ref_rad),
+            "lq_gamma_ref_governed_rad": float(self.gamma_ref_eff_rad),
             "lq_theta_ref_rad": float(self.theta0_rad),
             "lq_canard_unsat_rad": float(self.u_unsat[0]),
             "lq_elevator_unsat_rad": float(self.u_unsat[1]),
