@@ -207,37 +207,53 @@ def _pilot(misc: dict) -> str:
     return out
 
 
-def _sensors(misc: dict) -> str:
-    s = misc["sensors"]
-    del s  # coefficients below are those of fcs_misc.json "sensors" (FCS.md §5)
-    out = '  <channel name="sensors">\n'
-    air = [("alpha", "aero/alpha-rad", "fcs/sens/alpha-rad"),
-           ("beta", "aero/beta-rad", "fcs/sens/beta-rad"),
-           ("h", "position/h-sl-meters", "fcs/sens/h-m")]
-    for n, src, dst in air:
-        out += (f'    <lag_filter name="sens-{n}">\n      <input>{src}</input>\n      <c1>50</c1>\n'
-                f"      <output>{dst}</output>\n    </lag_filter>\n")
-    out += ('    <lag_filter name="sens-alpha-dot">\n      <input>aero/alphadot-rad_sec</input>\n      <c1>50</c1>\n'
-            "      <output>fcs/sens/alpha-dot-radps</output>\n    </lag_filter>\n")
-    out += _fn("vt-mps", _prod(_p("velocities/vt-fps"), _v(0.3048)), "fcs/sens/vt-raw-mps")
-    out += ('    <lag_filter name="sens-vt">\n      <input>fcs/sens/vt-raw-mps</input>\n      <c1>50</c1>\n'
-            "      <output>fcs/sens/vt-mps</output>\n    </lag_filter>\n")
-    # inertial: (1.903e-4 s^2 + 5.346e-3 s + 1)/(4.942e-4 s^2 + 3.082e-2 s + 1)
-    inertial = [("p", "velocities/p-rad_sec", "fcs/sens/p-radps"),
-                ("q", "velocities/q-rad_sec", "fcs/sens/q-radps"),
-                ("r", "velocities/r-rad_sec", "fcs/sens/r-radps"),
-                ("nz", "accelerations/Nz", "fcs/sens/nz-g")]
-    for n, src, dst in inertial:
-        out += (f'    <second_order_filter name="sens-{n}">\n      <input>{src}</input>\n'
+def _sensor(name: str, src: str, dst: str, kind: str, latch: str = "") -> str:
+    """One sensor: ``dst = x_ref + F(src - x_ref)`` with ``x_ref`` latched while
+    ``simulation/dt`` is 0 (``run_ic``, JSBSim trim), so the filter starts on its
+    input (JSBSim does not reset FCS filters in ``run_ic``). ``latch`` is the
+    function XML of the latched value (default: the input itself)."""
+    ref = f"fcs/sens/{name}-ref"
+    dev = f"fcs/sens/{name}-dev"
+    out = _fn(f"sens-{name}-ref", "<ifthen><le>" + _p("simulation/dt") + _v(0.0) + "</le>" + (latch or _p(src))
+              + _p(ref) + "</ifthen>", ref)
+    out += _fn(f"sens-{name}-dev", _diff(_p(src), _p(ref)), dev)
+    if kind == "air":  # 1/(0.02 s + 1)
+        out += (f'    <lag_filter name="sens-{name}-filter">\n      <input>{dev}</input>\n      <c1>50</c1>\n'
+                f"      <output>{dev}-filtered</output>\n    </lag_filter>\n")
+    elif kind == "inertial":  # (1.903e-4 s^2 + 5.346e-3 s + 1)/(4.942e-4 s^2 + 3.082e-2 s + 1)
+        out += (f'    <second_order_filter name="sens-{name}-filter">\n      <input>{dev}</input>\n'
                 "      <c1>1.903e-4</c1><c2>5.346e-3</c2><c3>1</c3>\n"
                 "      <c4>4.942e-4</c4><c5>3.082e-2</c5><c6>1</c6>\n"
-                f"      <output>{dst}</output>\n    </second_order_filter>\n")
-    for n, src, dst in [("theta", "attitude/theta-rad", "fcs/sens/theta-rad"),
-                        ("phi", "attitude/phi-rad", "fcs/sens/phi-rad")]:
-        out += (f'    <second_order_filter name="sens-{n}">\n      <input>{src}</input>\n'
+                f"      <output>{dev}-filtered</output>\n    </second_order_filter>\n")
+    else:  # attitude: 1/(1.04e-3 s^2 + 3.23e-2 s + 1)
+        out += (f'    <second_order_filter name="sens-{name}-filter">\n      <input>{dev}</input>\n'
                 "      <c1>0</c1><c2>0</c2><c3>1</c3>\n"
                 "      <c4>1.04e-3</c4><c5>3.23e-2</c5><c6>1</c6>\n"
-                f"      <output>{dst}</output>\n    </second_order_filter>\n")
+                f"      <output>{dev}-filtered</output>\n    </second_order_filter>\n")
+    out += _fn(f"sens-{name}", _sum(_p(ref), _p(dev + "-filtered")), dst)
+    return out
+
+
+def _sensors(misc: dict) -> str:
+    del misc  # the filter coefficients are those of fcs_misc.json "sensors" (FCS.md §5)
+    out = '  <channel name="sensors">\n'
+    out += _fn("vt-mps", _prod(_p("velocities/vt-fps"), _v(0.3048)), "fcs/sens/vt-raw-mps")
+    # nz is computed after the FCS in a JSBSim frame, so at run_ic it is stale: latch the 1-g value
+    nz_latch = _prod("<cos>" + _p("attitude/theta-rad") + "</cos>", "<cos>" + _p("attitude/phi-rad") + "</cos>")
+    for name, src, dst, kind in [
+        ("alpha", "aero/alpha-rad", "fcs/sens/alpha-rad", "air"),
+        ("alpha-dot", "aero/alphadot-rad_sec", "fcs/sens/alpha-dot-radps", "air"),
+        ("beta", "aero/beta-rad", "fcs/sens/beta-rad", "air"),
+        ("h", "position/h-sl-meters", "fcs/sens/h-m", "air"),
+        ("vt", "fcs/sens/vt-raw-mps", "fcs/sens/vt-mps", "air"),
+        ("p", "velocities/p-rad_sec", "fcs/sens/p-radps", "inertial"),
+        ("q", "velocities/q-rad_sec", "fcs/sens/q-radps", "inertial"),
+        ("r", "velocities/r-rad_sec", "fcs/sens/r-radps", "inertial"),
+        ("nz", "accelerations/Nz", "fcs/sens/nz-g", "inertial"),
+        ("theta", "attitude/theta-rad", "fcs/sens/theta-rad", "attitude"),
+        ("phi", "attitude/phi-rad", "fcs/sens/phi-rad", "attitude"),
+    ]:
+        out += _sensor(name, src, dst, kind, nz_latch if name == "nz" else "")
     # sensed Mach: ISA troposphere from sensed h (R = 287.05287, kappa = 1.4) (FCS.md §5)
     a_expr = ("<sqrt>" + _prod(_v(1.4 * 287.05287),
                                _diff(_v(288.15), _prod(_v(0.0065), "<min>" + _p("fcs/sens/h-m") + _v(11000.0) + "</min>")))
@@ -489,7 +505,7 @@ def _declarations() -> str:
         ("fcs/ext/lateral-engage", 0), ("fcs/ext/aileron-cmd-deg", 0), ("fcs/ext/rudder-cmd-deg", 0),
         ("fcs/ext/throttle-engage", 0), ("fcs/ext/throttle-cmd-norm", 0),
         ("fcs/le-flap-cmd-deg", 0), ("fcs/conv/integrator-rad", 0),
-    ]
+    ] + [(f"fcs/sens/{n}-ref", 0) for n in ("alpha", "alpha-dot", "beta", "h", "vt", "p", "q", "r", "nz", "theta", "phi")]
     return "".join(f'  <property value="{v}">{n}</property>\n' for n, v in names) + "\n"
 
 

@@ -28,6 +28,17 @@
   <property value="0">fcs/ext/throttle-cmd-norm</property>
   <property value="0">fcs/le-flap-cmd-deg</property>
   <property value="0">fcs/conv/integrator-rad</property>
+  <property value="0">fcs/sens/alpha-ref</property>
+  <property value="0">fcs/sens/alpha-dot-ref</property>
+  <property value="0">fcs/sens/beta-ref</property>
+  <property value="0">fcs/sens/h-ref</property>
+  <property value="0">fcs/sens/vt-ref</property>
+  <property value="0">fcs/sens/p-ref</property>
+  <property value="0">fcs/sens/q-ref</property>
+  <property value="0">fcs/sens/r-ref</property>
+  <property value="0">fcs/sens/nz-ref</property>
+  <property value="0">fcs/sens/theta-ref</property>
+  <property value="0">fcs/sens/phi-ref</property>
 
   <channel name="pilot">
     <fcs_function name="pitch-stick-force">
@@ -60,73 +71,271 @@
   </channel>
 
   <channel name="sensors">
-    <lag_filter name="sens-alpha">
-      <input>aero/alpha-rad</input>
-      <c1>50</c1>
-      <output>fcs/sens/alpha-rad</output>
-    </lag_filter>
-    <lag_filter name="sens-beta">
-      <input>aero/beta-rad</input>
-      <c1>50</c1>
-      <output>fcs/sens/beta-rad</output>
-    </lag_filter>
-    <lag_filter name="sens-h">
-      <input>position/h-sl-meters</input>
-      <c1>50</c1>
-      <output>fcs/sens/h-m</output>
-    </lag_filter>
-    <lag_filter name="sens-alpha-dot">
-      <input>aero/alphadot-rad_sec</input>
-      <c1>50</c1>
-      <output>fcs/sens/alpha-dot-radps</output>
-    </lag_filter>
     <fcs_function name="vt-mps">
       <function>
         <product><property>velocities/vt-fps</property><value>0.3048</value></product>
       </function>
       <output>fcs/sens/vt-raw-mps</output>
     </fcs_function>
-    <lag_filter name="sens-vt">
-      <input>fcs/sens/vt-raw-mps</input>
+    <fcs_function name="sens-alpha-ref">
+      <function>
+        <ifthen><le><property>simulation/dt</property><value>0</value></le><property>aero/alpha-rad</property><property>fcs/sens/alpha-ref</property></ifthen>
+      </function>
+      <output>fcs/sens/alpha-ref</output>
+    </fcs_function>
+    <fcs_function name="sens-alpha-dev">
+      <function>
+        <difference><property>aero/alpha-rad</property><property>fcs/sens/alpha-ref</property></difference>
+      </function>
+      <output>fcs/sens/alpha-dev</output>
+    </fcs_function>
+    <lag_filter name="sens-alpha-filter">
+      <input>fcs/sens/alpha-dev</input>
       <c1>50</c1>
-      <output>fcs/sens/vt-mps</output>
+      <output>fcs/sens/alpha-dev-filtered</output>
     </lag_filter>
-    <second_order_filter name="sens-p">
-      <input>velocities/p-rad_sec</input>
+    <fcs_function name="sens-alpha">
+      <function>
+        <sum><property>fcs/sens/alpha-ref</property><property>fcs/sens/alpha-dev-filtered</property></sum>
+      </function>
+      <output>fcs/sens/alpha-rad</output>
+    </fcs_function>
+    <fcs_function name="sens-alpha-dot-ref">
+      <function>
+        <ifthen><le><property>simulation/dt</property><value>0</value></le><property>aero/alphadot-rad_sec</property><property>fcs/sens/alpha-dot-ref</property></ifthen>
+      </function>
+      <output>fcs/sens/alpha-dot-ref</output>
+    </fcs_function>
+    <fcs_function name="sens-alpha-dot-dev">
+      <function>
+        <difference><property>aero/alphadot-rad_sec</property><property>fcs/sens/alpha-dot-ref</property></difference>
+      </function>
+      <output>fcs/sens/alpha-dot-dev</output>
+    </fcs_function>
+    <lag_filter name="sens-alpha-dot-filter">
+      <input>fcs/sens/alpha-dot-dev</input>
+      <c1>50</c1>
+      <output>fcs/sens/alpha-dot-dev-filtered</output>
+    </lag_filter>
+    <fcs_function name="sens-alpha-dot">
+      <function>
+        <sum><property>fcs/sens/alpha-dot-ref</property><property>fcs/sens/alpha-dot-dev-filtered</property></sum>
+      </function>
+      <output>fcs/sens/alpha-dot-radps</output>
+    </fcs_function>
+    <fcs_function name="sens-beta-ref">
+      <function>
+        <ifthen><le><property>simulation/dt</property><value>0</value></le><property>aero/beta-rad</property><property>fcs/sens/beta-ref</property></ifthen>
+      </function>
+      <output>fcs/sens/beta-ref</output>
+    </fcs_function>
+    <fcs_function name="sens-beta-dev">
+      <function>
+        <difference><property>aero/beta-rad</property><property>fcs/sens/beta-ref</property></difference>
+      </function>
+      <output>fcs/sens/beta-dev</output>
+    </fcs_function>
+    <lag_filter name="sens-beta-filter">
+      <input>fcs/sens/beta-dev</input>
+      <c1>50</c1>
+      <output>fcs/sens/beta-dev-filtered</output>
+    </lag_filter>
+    <fcs_function name="sens-beta">
+      <function>
+        <sum><property>fcs/sens/beta-ref</property><property>fcs/sens/beta-dev-filtered</property></sum>
+      </function>
+      <output>fcs/sens/beta-rad</output>
+    </fcs_function>
+    <fcs_function name="sens-h-ref">
+      <function>
+        <ifthen><le><property>simulation/dt</property><value>0</value></le><property>position/h-sl-meters</property><property>fcs/sens/h-ref</property></ifthen>
+      </function>
+      <output>fcs/sens/h-ref</output>
+    </fcs_function>
+    <fcs_function name="sens-h-dev">
+      <function>
+        <difference><property>position/h-sl-meters</property><property>fcs/sens/h-ref</property></difference>
+      </function>
+      <output>fcs/sens/h-dev</output>
+    </fcs_function>
+    <lag_filter name="sens-h-filter">
+      <input>fcs/sens/h-dev</input>
+      <c1>50</c1>
+      <output>fcs/sens/h-dev-filtered</output>
+    </lag_filter>
+    <fcs_function name="sens-h">
+      <function>
+        <sum><property>fcs/sens/h-ref</property><property>fcs/sens/h-dev-filtered</property></sum>
+      </function>
+      <output>fcs/sens/h-m</output>
+    </fcs_function>
+    <fcs_function name="sens-vt-ref">
+      <function>
+        <ifthen><le><property>simulation/dt</property><value>0</value></le><property>fcs/sens/vt-raw-mps</property><property>fcs/sens/vt-ref</property></ifthen>
+      </function>
+      <output>fcs/sens/vt-ref</output>
+    </fcs_function>
+    <fcs_function name="sens-vt-dev">
+      <function>
+        <difference><property>fcs/sens/vt-raw-mps</property><property>fcs/sens/vt-ref</property></difference>
+      </function>
+      <output>fcs/sens/vt-dev</output>
+    </fcs_function>
+    <lag_filter name="sens-vt-filter">
+      <input>fcs/sens/vt-dev</input>
+      <c1>50</c1>
+      <output>fcs/sens/vt-dev-filtered</output>
+    </lag_filter>
+    <fcs_function name="sens-vt">
+      <function>
+        <sum><property>fcs/sens/vt-ref</property><property>fcs/sens/vt-dev-filtered</property></sum>
+      </function>
+      <output>fcs/sens/vt-mps</output>
+    </fcs_function>
+    <fcs_function name="sens-p-ref">
+      <function>
+        <ifthen><le><property>simulation/dt</property><value>0</value></le><property>velocities/p-rad_sec</property><property>fcs/sens/p-ref</property></ifthen>
+      </function>
+      <output>fcs/sens/p-ref</output>
+    </fcs_function>
+    <fcs_function name="sens-p-dev">
+      <function>
+        <difference><property>velocities/p-rad_sec</property><property>fcs/sens/p-ref</property></difference>
+      </function>
+      <output>fcs/sens/p-dev</output>
+    </fcs_function>
+    <second_order_filter name="sens-p-filter">
+      <input>fcs/sens/p-dev</input>
       <c1>1.903e-4</c1><c2>5.346e-3</c2><c3>1</c3>
       <c4>4.942e-4</c4><c5>3.082e-2</c5><c6>1</c6>
+      <output>fcs/sens/p-dev-filtered</output>
+    </second_order_filter>
+    <fcs_function name="sens-p">
+      <function>
+        <sum><property>fcs/sens/p-ref</property><property>fcs/sens/p-dev-filtered</property></sum>
+      </function>
       <output>fcs/sens/p-radps</output>
-    </second_order_filter>
-    <second_order_filter name="sens-q">
-      <input>velocities/q-rad_sec</input>
+    </fcs_function>
+    <fcs_function name="sens-q-ref">
+      <function>
+        <ifthen><le><property>simulation/dt</property><value>0</value></le><property>velocities/q-rad_sec</property><property>fcs/sens/q-ref</property></ifthen>
+      </function>
+      <output>fcs/sens/q-ref</output>
+    </fcs_function>
+    <fcs_function name="sens-q-dev">
+      <function>
+        <difference><property>velocities/q-rad_sec</property><property>fcs/sens/q-ref</property></difference>
+      </function>
+      <output>fcs/sens/q-dev</output>
+    </fcs_function>
+    <second_order_filter name="sens-q-filter">
+      <input>fcs/sens/q-dev</input>
       <c1>1.903e-4</c1><c2>5.346e-3</c2><c3>1</c3>
       <c4>4.942e-4</c4><c5>3.082e-2</c5><c6>1</c6>
+      <output>fcs/sens/q-dev-filtered</output>
+    </second_order_filter>
+    <fcs_function name="sens-q">
+      <function>
+        <sum><property>fcs/sens/q-ref</property><property>fcs/sens/q-dev-filtered</property></sum>
+      </function>
       <output>fcs/sens/q-radps</output>
-    </second_order_filter>
-    <second_order_filter name="sens-r">
-      <input>velocities/r-rad_sec</input>
+    </fcs_function>
+    <fcs_function name="sens-r-ref">
+      <function>
+        <ifthen><le><property>simulation/dt</property><value>0</value></le><property>velocities/r-rad_sec</property><property>fcs/sens/r-ref</property></ifthen>
+      </function>
+      <output>fcs/sens/r-ref</output>
+    </fcs_function>
+    <fcs_function name="sens-r-dev">
+      <function>
+        <difference><property>velocities/r-rad_sec</property><property>fcs/sens/r-ref</property></difference>
+      </function>
+      <output>fcs/sens/r-dev</output>
+    </fcs_function>
+    <second_order_filter name="sens-r-filter">
+      <input>fcs/sens/r-dev</input>
       <c1>1.903e-4</c1><c2>5.346e-3</c2><c3>1</c3>
       <c4>4.942e-4</c4><c5>3.082e-2</c5><c6>1</c6>
+      <output>fcs/sens/r-dev-filtered</output>
+    </second_order_filter>
+    <fcs_function name="sens-r">
+      <function>
+        <sum><property>fcs/sens/r-ref</property><property>fcs/sens/r-dev-filtered</property></sum>
+      </function>
       <output>fcs/sens/r-radps</output>
-    </second_order_filter>
-    <second_order_filter name="sens-nz">
-      <input>accelerations/Nz</input>
+    </fcs_function>
+    <fcs_function name="sens-nz-ref">
+      <function>
+        <ifthen><le><property>simulation/dt</property><value>0</value></le><product><cos><property>attitude/theta-rad</property></cos><cos><property>attitude/phi-rad</property></cos></product><property>fcs/sens/nz-ref</property></ifthen>
+      </function>
+      <output>fcs/sens/nz-ref</output>
+    </fcs_function>
+    <fcs_function name="sens-nz-dev">
+      <function>
+        <difference><property>accelerations/Nz</property><property>fcs/sens/nz-ref</property></difference>
+      </function>
+      <output>fcs/sens/nz-dev</output>
+    </fcs_function>
+    <second_order_filter name="sens-nz-filter">
+      <input>fcs/sens/nz-dev</input>
       <c1>1.903e-4</c1><c2>5.346e-3</c2><c3>1</c3>
       <c4>4.942e-4</c4><c5>3.082e-2</c5><c6>1</c6>
+      <output>fcs/sens/nz-dev-filtered</output>
+    </second_order_filter>
+    <fcs_function name="sens-nz">
+      <function>
+        <sum><property>fcs/sens/nz-ref</property><property>fcs/sens/nz-dev-filtered</property></sum>
+      </function>
       <output>fcs/sens/nz-g</output>
-    </second_order_filter>
-    <second_order_filter name="sens-theta">
-      <input>attitude/theta-rad</input>
+    </fcs_function>
+    <fcs_function name="sens-theta-ref">
+      <function>
+        <ifthen><le><property>simulation/dt</property><value>0</value></le><property>attitude/theta-rad</property><property>fcs/sens/theta-ref</property></ifthen>
+      </function>
+      <output>fcs/sens/theta-ref</output>
+    </fcs_function>
+    <fcs_function name="sens-theta-dev">
+      <function>
+        <difference><property>attitude/theta-rad</property><property>fcs/sens/theta-ref</property></difference>
+      </function>
+      <output>fcs/sens/theta-dev</output>
+    </fcs_function>
+    <second_order_filter name="sens-theta-filter">
+      <input>fcs/sens/theta-dev</input>
       <c1>0</c1><c2>0</c2><c3>1</c3>
       <c4>1.04e-3</c4><c5>3.23e-2</c5><c6>1</c6>
+      <output>fcs/sens/theta-dev-filtered</output>
+    </second_order_filter>
+    <fcs_function name="sens-theta">
+      <function>
+        <sum><property>fcs/sens/theta-ref</property><property>fcs/sens/theta-dev-filtered</property></sum>
+      </function>
       <output>fcs/sens/theta-rad</output>
-    </second_order_filter>
-    <second_order_filter name="sens-phi">
-      <input>attitude/phi-rad</input>
+    </fcs_function>
+    <fcs_function name="sens-phi-ref">
+      <function>
+        <ifthen><le><property>simulation/dt</property><value>0</value></le><property>attitude/phi-rad</property><property>fcs/sens/phi-ref</property></ifthen>
+      </function>
+      <output>fcs/sens/phi-ref</output>
+    </fcs_function>
+    <fcs_function name="sens-phi-dev">
+      <function>
+        <difference><property>attitude/phi-rad</property><property>fcs/sens/phi-ref</property></difference>
+      </function>
+      <output>fcs/sens/phi-dev</output>
+    </fcs_function>
+    <second_order_filter name="sens-phi-filter">
+      <input>fcs/sens/phi-dev</input>
       <c1>0</c1><c2>0</c2><c3>1</c3>
       <c4>1.04e-3</c4><c5>3.23e-2</c5><c6>1</c6>
-      <output>fcs/sens/phi-rad</output>
+      <output>fcs/sens/phi-dev-filtered</output>
     </second_order_filter>
+    <fcs_function name="sens-phi">
+      <function>
+        <sum><property>fcs/sens/phi-ref</property><property>fcs/sens/phi-dev-filtered</property></sum>
+      </function>
+      <output>fcs/sens/phi-rad</output>
+    </fcs_function>
     <fcs_function name="sens-mach">
       <function>
         <quotient><property>fcs/sens/vt-mps</property><sqrt><product><value>401.874018</value><difference><value>288.15</value><product><value>0.0065</value><min><property>fcs/sens/h-m</property><value>11000</value></min></product></difference></product></sqrt></quotient>
