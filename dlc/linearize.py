@@ -120,6 +120,7 @@ def linearize(sim, trim: TrimPoint, states=("alpha_rad", "q_radps", "theta_rad")
     u0 = {"canard_rad": trim.canard_rad, "elevator_rad": trim.elevator_rad}
     rows = [STATE_NAMES.index(s) for s in states]
     lin = _Lin(sim, trim, settle_steps)
+    t_start_s = sim.time_s
     n, m = len(states), len(inputs)
     A = np.zeros((n, n))
     B = np.zeros((n, m))
@@ -160,6 +161,7 @@ def linearize(sim, trim: TrimPoint, states=("alpha_rad", "q_radps", "theta_rad")
                 sim.fdm.run()
     sim.set_initial_conditions(sim.ic, alpha_deg=trim.alpha_rad / _DEG)
     sim.hold_trim(trim)
+    sim.fdm.set_sim_time(t_start_s)  # the frozen evaluation steps do not count as flight time
     op = dict(trim.as_dict())
     op["method"] = "central differences, frozen JSBSim state"
     if not actuators:

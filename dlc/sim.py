@@ -20,6 +20,9 @@ step (:meth:`Simulator.step`) is
 
 With no laws (``set_laws([])``, the default) the external interface is
 disengaged and the conventional JSBSim FCS flies from the pilot inceptors.
+A trim (:meth:`Simulator.trim`) leaves the external interface engaged,
+holding the trim surfaces and throttle, until the next :meth:`set_laws`
+call: trim, then ``set_laws(...)``, then fly.
 
 Throttle: unless a law commands the throttle, or :meth:`Simulator.set_pilot`
 was called with ``use_throttle=True``, the throttle lever is held at the
@@ -469,8 +472,18 @@ class Simulator:
         return _trim(self, ic, surfaces=surfaces, **kw)
 
     def hold_trim(self, trim) -> None:
-        """Engage the external interface holding the trim surfaces and throttle."""
+        """Engage the external interface holding the trim surfaces and throttle.
+
+        The hold lasts until :meth:`set_laws` is called (``[]`` hands the
+        aircraft to the conventional law, a list of laws to those laws); the
+        laws' held outputs are cleared so that every law is updated on the
+        next step.
+        """
         self.throttle_hold_norm = float(trim.throttle_norm)
+        self._held = [_NONE5 for _ in self.laws]
+        self._merged = _NONE5
+        self._want = (True, True, True)
+        self._step_index = 0
         self._s_ext[0](trim.canard_rad * _RAD2DEG)
         self._s_ext[1](trim.elevator_rad * _RAD2DEG)
         self._s_ext[2](0.0)
@@ -728,6 +741,7 @@ class Simulator:
         app, papp, capp, tapp = rows.append, prow.append, crow.append, trow.append
         mv = self._meas_values
         pnow = self._pilot_now
+        fixed = self._pilot if isinstance(self._pilot, PilotInput) else None
         wout = self._write_outputs
         run = self._run
         has_laws = bool(self.laws)
@@ -739,7 +753,7 @@ class Simulator:
         for i in range(n):
             vals = mv()
             meas = Measurement(*vals)
-            pilot = pnow(meas)
+            pilot = fixed if fixed is not None else pnow(meas)
             app(vals)
             if pilot is not last_pilot:
                 ptuple = (pilot.pitch_stick, pilot.roll_stick, pilot.pedal, pilot.throttle_lever)

@@ -389,7 +389,7 @@ def trim(sim, ic, surfaces: str = "canard0", blend_ratio: float | None = None, a
         residual_qdot_radps2=float(res[2]),
     )
     sim.hold_trim(tp)
-    sim.fdm.set_sim_time(0.0) if hasattr(sim.fdm, "set_sim_time") else None
+    sim.fdm.set_sim_time(0.0)  # flight time starts at the trim
     sim.reset_origin()
     return tp
 

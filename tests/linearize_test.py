@@ -70,7 +70,9 @@ def test_actuators_append_first_order_lags(trimmed):
 
 def test_sim_returned_to_trim(trimmed):
     sim, tp = trimmed
+    t0 = sim.time_s
     linearize(sim, tp)
+    assert sim.time_s == pytest.approx(t0)
     m = sim.measurement()
     assert m.alpha_rad == pytest.approx(tp.alpha_rad, abs=1e-9)
     assert m.q_radps == 0.0

@@ -33,6 +33,7 @@ def test_canard0_trim_matches_buildup(sim):
 
 def test_sim_left_at_trim_holding_surfaces(sim):
     tp = sim.trim(IC)
+    assert sim.time_s == 0.0
     assert sim.read(P.EXT_PITCH_ENGAGE) == 1.0
     assert sim.read(P.EXT_ELEVATOR_CMD_DEG) == pytest.approx(tp.elevator_deg)
     m0 = sim.measurement()
