@@ -175,3 +175,25 @@ def test_touchdown_on_the_main_wheels_and_braked_rollout():
     assert fdm["velocities/vg-fps"] * FT < 0.5
     assert abs(fdm["attitude/psi-deg"]) < 1.0 or abs(fdm["attitude/psi-deg"] - 360.0) < 1.0
     assert all(fdm[f"gear/unit[{k}]/WOW"] == 1 for k in range(3))
+
+
+def test_product_of_inertia_has_the_admire_sign():
+    """At zero rates JSBSim's pdot, rdot solve [Ix -Jxz; -Jxz Iz] [pdot rdot] = [L N] with Jxz = +2500 kg m2."""
+    fdm = _load()
+    fdm["ic/h-sl-ft"] = 2000.0 / FT
+    fdm["ic/vt-fps"] = 95.0 / FT
+    fdm["ic/alpha-deg"] = 6.5
+    fdm["ic/beta-deg"] = 4.0
+    fdm["aero/admire/check/surfaces-only"] = 1.0
+    for n, v in (("left_inner_elevon_deg", 10.0), ("left_outer_elevon_deg", 10.0),
+                 ("right_inner_elevon_deg", -10.0), ("right_outer_elevon_deg", -10.0)):
+        fdm[f"aero/admire/check/{n}"] = v
+    fdm.run_ic()
+    ix, iz = fdm["inertia/ixx-slugs_ft2"], fdm["inertia/izz-slugs_ft2"]
+    jxz = 2500.0 / SLUGFT2_TO_KGM2
+    lm, nm = fdm["moments/l-total-lbsft"], fdm["moments/n-total-lbsft"]
+    det = ix * iz - jxz**2
+    pdot = (iz * lm + jxz * nm) / det
+    rdot = (jxz * lm + ix * nm) / det
+    assert fdm["accelerations/pdot-rad_sec2"] == pytest.approx(pdot, rel=1e-4)
+    assert fdm["accelerations/rdot-rad_sec2"] == pytest.approx(rdot, rel=1e-4)
