@@ -6,8 +6,8 @@ Law owners register a factory at import time of their module::
     register_law("lq", make_lq_laws)   # make_lq_laws(sim, trim, args) -> list[Law]
 
 ``dlc fly`` imports the known law modules (see :data:`LAW_MODULES`) before it
-looks a name up, so a module that is not importable yet simply does not
-offer its law. ``"conventional"`` is always present (the XML law flies).
+looks a name up, so a law module that does not exist yet simply does not
+offer its law (any other import error is raised). ``"conventional"`` is always present (the XML law flies).
 """
 
 from __future__ import annotations
@@ -64,9 +64,18 @@ def law_names() -> list[str]:
 
 
 def load_known_laws() -> None:
-    """Import every module of :data:`LAW_MODULES` that is importable (errors ignored)."""
+    """Import every module of :data:`LAW_MODULES` that exists.
+
+    Only a missing law module itself (:class:`ModuleNotFoundError` for that
+    module or a package on its path) is skipped, so a law not written yet
+    simply does not offer its name; any other error while importing a law
+    module (a bug, a missing dependency of an existing module) is raised.
+    """
     for mod in LAW_MODULES:
         try:
             importlib.import_module(mod)
-        except Exception:  # a law module still being written must not break the CLI
-            pass
+        except ModuleNotFoundError as exc:
+            parts = mod.split(".")
+            missing_self = exc.name in {".".join(parts[: i + 1]) for i in range(len(parts))}
+            if not missing_self:
+                raise

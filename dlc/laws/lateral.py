@@ -1,0 +1,227 @@
+"""Lateral law: roll-rate command, wings level and track/heading hold (120 Hz).
+
+Inner loops (the ADMIRE lateral CAS structure and its approach-case gains,
+``docs/FCS.md`` §3 and §7, M 0.28 at 600 m, not scheduled)::
+
+    p_ref = p_cmd / (0.25 s + 1)                         (roll-mode model)
+    u_p   = groll (p_ref − p) − fg p_cmd                 (groll 0.4167, fg −0.241)
+    aileron = 0.5 u_p                                    (left elevons +, right −)
+    β̇_est = p sin α − r cos α + (g/V) sin φ,  washed out 5 s/(5 s + 1)
+    u_β   = gbeta (β_cmd − β) − dgbeta WO(β̇_est) + gari u_p   (6.882, 4.335, −0.2255)
+    rudder = 0.5 u_β,   β_cmd = −5° · pedal
+
+Outer loops (ours):
+
+* roll stick deflected (|stick| > ``stick_deadband``): p_cmd = stick ·
+  ``roll_rate_max_dps``;
+* stick released: first wings level (φ_cmd = 0) until |φ| < ``capture_bank_deg``
+  and |p| < ``capture_rate_dps``; then the track (ground track,
+  ``Measurement.track_rad``) or the heading at that moment is captured and held:
+  φ_cmd = clip(K_χ · wrap(χ_ref − χ), ±``bank_max_deg``),
+  p_cmd = clip(K_φ (φ_cmd − φ), ±``roll_rate_max_dps``).
+  Holding the ground-track angle needs no integrator in a steady crosswind:
+  χ̇ = g tan φ / V_g, so zero track error means zero bank and the aircraft
+  crabs into the wind (the rudder holds β ≈ 0). :meth:`LateralLaw.set_track`
+  sets the held track (e.g. the runway heading).
+
+The law never imports JSBSim; it commands ``aileron_rad`` and ``rudder_rad``.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+from dlc.laws.base import Commands, Measurement, PilotInput
+
+BASE_RATE_HZ = 120.0
+G_MPS2 = 9.80665
+HOLD_MODES = ("track", "heading")
+
+
+def wrap_pi(a: float) -> float:
+    """Angle wrapped to (−π, π]."""
+    return math.atan2(math.sin(a), math.cos(a))
+
+
+@dataclass(frozen=True)
+class LateralConfig:
+    """Lateral law tuning.
+
+    Attributes
+    ----------
+    roll_rate_max_dps : roll rate at full roll stick [deg/s], (0, 180] (ours 90;
+        ADMIRE's CAS gives 180 at 80 N)
+    stick_deadband : |roll stick| below this counts as released, [0, 0.5]
+    hold : ``"track"`` (ground track, default) or ``"heading"``
+    k_track_per_s : bank per track error K_χ [rad bank / rad error], (0, 20];
+        2.5 gives a track time constant of about V/(g K_χ) = 3.9 s at 95 m/s
+    k_bank_per_s : roll rate per bank error K_φ [1/s], (0, 20]
+    bank_max_deg : bank limit of the track hold [deg], (0, 60]
+    capture_bank_deg, capture_rate_dps : wings-level capture window
+    groll, fg, gbeta, dgbeta, gari : ADMIRE CAS gains at the approach case
+    pedal_beta_deg : β command at full pedal [deg] (sign: pedal right → β negative)
+    rate_hz : update rate [Hz] dividing 120
+    aileron_max_deg, rudder_max_deg : command limits [deg]
+    """
+
+    roll_rate_max_dps: float = 90.0
+    stick_deadband: float = 0.02
+    hold: str = "track"
+    k_track_per_s: float = 2.5
+    k_bank_per_s: float = 1.5
+    bank_max_deg: float = 25.0
+    capture_bank_deg: float = 3.0
+    capture_rate_dps: float = 3.0
+    groll: float = 0.4167
+    fg: float = -0.2410
+    gbeta: float = 6.882
+    dgbeta: float = 4.335
+    gari: float = -0.2255
+    pedal_beta_deg: float = 5.0
+    rate_hz: float = 120.0
+    aileron_max_deg: float = 28.72
+    rudder_max_deg: float = 30.0
+
+    def __post_init__(self):
+        def chk(name, lo, hi, lo_open=False):
+            v = getattr(self, name)
+            ok = isinstance(v, (int, float)) and not isinstance(v, bool) and math.isfinite(v)
+            ok = ok and (v > lo if lo_open else v >= lo) and v <= hi
+            if not ok:
+                raise ValueError(f"{name} must be a finite number in {'(' if lo_open else '['}{lo}, {hi}], got {v!r}")
+
+        chk("roll_rate_max_dps", 0.0, 180.0, True)
+        chk("stick_deadband", 0.0, 0.5)
+        if self.hold not in HOLD_MODES:
+            raise ValueError(f"hold must be one of {HOLD_MODES}, got {self.hold!r}")
+        chk("k_track_per_s", 0.0, 20.0, True)
+        chk("k_bank_per_s", 0.0, 20.0, True)
+        chk("bank_max_deg", 0.0, 60.0, True)
+        chk("capture_bank_deg", 0.0, 30.0, True)
+        chk("capture_rate_dps", 0.0, 30.0, True)
+        for n in ("groll", "fg", "gbeta", "dgbeta", "gari"):
+            chk(n, -50.0, 50.0)
+        chk("pedal_beta_deg", 0.0, 15.0)
+        chk("aileron_max_deg", 0.0, 30.0, True)
+        chk("rudder_max_deg", 0.0, 30.0, True)
+        r = self.rate_hz
+        if not (isinstance(r, (int, float)) and r > 0 and abs(BASE_RATE_HZ / r - round(BASE_RATE_HZ / r)) < 1e-9):
+            raise ValueError(f"rate_hz must divide {BASE_RATE_HZ:g} Hz, got {r!r}")
+
+
+class LateralLaw:
+    """Roll-rate command / wings level / track hold (a :class:`dlc.laws.base.Law`).
+
+    Attributes
+    ----------
+    mode : ``"roll"`` (stick deflected), ``"level"`` (rolling wings level),
+        ``"hold"`` (track/heading hold)
+    track_ref_rad : the held track (or heading) [rad]
+    invalid_count : updates with a non-finite measurement (commands held)
+    """
+
+    def __init__(self, config: LateralConfig | None = None, name: str = "lateral"):
+        self.config = config if config is not None else LateralConfig()
+        if not isinstance(self.config, LateralConfig):
+            raise ValueError(f"config must be a LateralConfig, got {type(self.config).__name__}")
+        self.name = name
+        self.rate_hz = float(self.config.rate_hz)
+        self.dt_s = 1.0 / self.rate_hz
+        self.invalid_count = 0
+        self._engaged = False
+        self._zero()
+
+    def _zero(self):
+        self.mode = "hold"
+        self.track_ref_rad = 0.0
+        self.p_ref = 0.0
+        self.wo_state = 0.0  # washout filter state (low-passed β̇_est)
+        self.p_cmd = 0.0
+        self.phi_cmd = 0.0
+        self.aileron = 0.0
+        self.rudder = 0.0
+
+    def _chi(self, meas: Measurement) -> float:
+        return meas.track_rad if self.config.hold == "track" else meas.psi_rad
+
+    def set_track(self, track_rad: float) -> None:
+        """Hold this track (or heading) [rad] from now on (switches to hold)."""
+        if not math.isfinite(track_rad):
+            raise ValueError(f"track_rad must be finite, got {track_rad!r}")
+        self.track_ref_rad = wrap_pi(float(track_rad))
+        self.mode = "hold"
+
+    def reset(self, meas: Measurement) -> None:
+        """Engage: hold the current track (wings level first if banked)."""
+        self._zero()
+        chi = self._chi(meas)
+        if not math.isfinite(chi):
+            raise ValueError(f"cannot engage the lateral law on a non-finite {self.config.hold}")
+        self.track_ref_rad = wrap_pi(chi)
+        phi = meas.phi_rad if math.isfinite(meas.phi_rad) else 0.0
+        self.mode = "hold" if abs(math.degrees(phi)) < self.config.capture_bank_deg else "level"
+        self.wo_state = self._beta_dot_est(meas) if math.isfinite(self._beta_dot_est(meas)) else 0.0
+        self._engaged = True
+
+    @staticmethod
+    def _beta_dot_est(m: Measurement) -> float:
+        V = max(m.speed_mps, 1.0)
+        return m.p_radps * math.sin(m.alpha_rad) - m.r_radps * math.cos(m.alpha_rad) + G_MPS2 / V * math.sin(m.phi_rad)
+
+    def update(self, meas: Measurement, pilot: PilotInput) -> Commands:
+        if not self._engaged:
+            self.reset(meas)
+        cfg = self.config
+        vals = (meas.p_radps, meas.r_radps, meas.phi_rad, meas.beta_rad, meas.alpha_rad, meas.speed_mps, self._chi(meas))
+        if not all(math.isfinite(v) for v in vals):
+            self.invalid_count += 1
+            return self._commands()
+        stick = pilot.roll_stick if math.isfinite(pilot.roll_stick) else 0.0
+        stick = min(max(stick, -1.0), 1.0)
+        pmax = math.radians(cfg.roll_rate_max_dps)
+        phi = meas.phi_rad
+        if abs(stick) > cfg.stick_deadband:
+            self.mode = "roll"
+            p_cmd = stick * pmax
+        else:
+            if self.mode == "roll":
+                self.mode = "level"
+            if self.mode == "level":
+                self.phi_cmd = 0.0
+                if abs(math.degrees(phi)) < cfg.capture_bank_deg and abs(math.degrees(meas.p_radps)) < cfg.capture_rate_dps:
+                    self.mode = "hold"
+                    self.track_ref_rad = wrap_pi(self._chi(meas))
+            if self.mode == "hold":
+                err = wrap_pi(self.track_ref_rad - self._chi(meas))
+                bmax = math.radians(cfg.bank_max_deg)
+                self.phi_cmd = min(max(cfg.k_track_per_s * err, -bmax), bmax)
+            p_cmd = min(max(cfg.k_bank_per_s * (self.phi_cmd - phi), -pmax), pmax)
+        self.p_cmd = p_cmd
+        # roll CAS (FCS.md §3): command lag 0.25 s, exact discretisation
+        a = math.exp(-self.dt_s / 0.25)
+        self.p_ref = a * self.p_ref + (1 - a) * p_cmd
+        u_p = cfg.groll * (self.p_ref - meas.p_radps) - cfg.fg * p_cmd
+        # yaw: β loop, washed-out β̇ damper, aileron-rudder interconnect
+        bd = self._beta_dot_est(meas)
+        aw = math.exp(-self.dt_s / 5.0)
+        self.wo_state = aw * self.wo_state + (1 - aw) * bd
+        bd_wo = bd - self.wo_state  # 5s/(5s+1)
+        pedal = pilot.pedal if math.isfinite(pilot.pedal) else 0.0
+        beta_cmd = -math.radians(cfg.pedal_beta_deg) * min(max(pedal, -1.0), 1.0)
+        u_b = cfg.gbeta * (beta_cmd - meas.beta_rad) - cfg.dgbeta * bd_wo + cfg.gari * u_p
+        amax, rmax = math.radians(cfg.aileron_max_deg), math.radians(cfg.rudder_max_deg)
+        self.aileron = min(max(0.5 * u_p, -amax), amax)
+        self.rudder = min(max(0.5 * u_b, -rmax), rmax)
+        return self._commands()
+
+    def _commands(self) -> Commands:
+        return Commands(aileron_rad=float(self.aileron), rudder_rad=float(self.rudder))
+
+    def telemetry(self) -> dict:
+        return {
+            "lat_track_ref_rad": self.track_ref_rad,
+            "lat_phi_cmd_rad": self.phi_cmd,
+            "lat_p_cmd_radps": self.p_cmd,
+            "lat_mode_code": {"roll": 0.0, "level": 1.0, "hold": 2.0}[self.mode],
+        }
