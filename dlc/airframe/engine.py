@@ -18,7 +18,9 @@ actuator, so JSBSim's trim sees the commanded throttle directly).
 Fuel flow uses ``FUEL01/FUEL02`` with the same blend and factor; it enters
 JSBSim as a TSFC (fuel flow / thrust), so the engine's
 ``propulsion/engine/fuel-flow-rate-pps`` (lb/s) is the ADMIRE value
-(JSBSim rate-limits its change to 1000 lb/h per s). The ADMIRE value itself is
+(JSBSim rate-limits its rise to 1000 lb/h per s, so after a step to
+full afterburner it needs about 30 s to settle; ``augmethod`` 2 keeps JSBSim's own
+afterburner logic off, the FCS clamps the throttle to 1). The ADMIRE value itself is
 ``propulsion/engine/admire-fuel-flow-kgph``; the table thrust is
 ``propulsion/engine/admire-thrust-N``.
 
@@ -115,7 +117,7 @@ def engine_xml() -> str:
   <maxn1> 100.0 </maxn1>
   <maxn2> {MAX_N2:.1f} </maxn2>
   <augmented> 0 </augmented>
-  <augmethod> 1 </augmethod>
+  <augmethod> 2 </augmethod>
   <injected> 0 </injected>
 
   <!-- Mach of the body-x velocity component (ADMIRE engine input) -->

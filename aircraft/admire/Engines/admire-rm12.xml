@@ -20,7 +20,7 @@
   <maxn1> 100.0 </maxn1>
   <maxn2> 100.0 </maxn2>
   <augmented> 0 </augmented>
-  <augmethod> 1 </augmethod>
+  <augmethod> 2 </augmethod>
   <injected> 0 </injected>
 
   <!-- Mach of the body-x velocity component (ADMIRE engine input) -->
