@@ -203,9 +203,15 @@ def _fly(sc: Scenario, law: str, seed: int, with_trace: bool) -> dict:
 
 
 def _xml_law_only(sim, trim, args):
-    """Fallback "conventional": no Python laws (the JSBSim XML law flies pitch and
-    lateral from the pilot inceptors; throttle held at the trim value)."""
-    return []
+    """Fallback "conventional" while no law module registers it: the JSBSim XML
+    law flies pitch; the same auto-throttle and lateral law as the DLC laws fly
+    speed and roll (without them: the XML lateral law and the trim throttle)."""
+    try:
+        from dlc.laws.autothrottle import AutoThrottle
+        from dlc.laws.lateral import LateralLaw
+    except ImportError:
+        return []
+    return [AutoThrottle(), LateralLaw()]
 
 
 def _relative_time(rec, t0: float):
