@@ -51,7 +51,7 @@ def _restart(sim, ic, trim):
     sim.hold_trim(trim)
 
 
-def run_benchmark(duration_s: float = 10.0, repeats: int = 3) -> dict:
+def run_benchmark(duration_s: float = 10.0, repeats: int = 5) -> dict:
     """Measure the three figures (see the module docstring); returns a dict."""
     from dlc.sim import InitialConditions, Simulator
 
@@ -106,7 +106,7 @@ def add_arguments(p) -> None:
     p.add_argument("--json", action="store_true", help="print one JSON object")
     p.add_argument("--mpc", action="store_true", help="also run dlc.laws.fastmpc.bench.mpc_benchmark()")
     p.add_argument("--duration-s", type=float, default=10.0, help="simulated seconds per timed run (default 10)")
-    p.add_argument("--repeats", type=int, default=3, help="timed runs per figure, best kept (default 3)")
+    p.add_argument("--repeats", type=int, default=5, help="timed runs per figure, best kept (default 5)")
 
 
 def run_cli(args) -> int:

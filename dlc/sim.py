@@ -241,10 +241,8 @@ class Record:
         path.parent.mkdir(parents=True, exist_ok=True)
         data = np.column_stack([np.asarray(v, dtype=float) for v in self._cols.values()]) if self._cols else np.zeros((0, 0))
         with open(path, "w", newline="") as fh:
-            w = csv.writer(fh)
-            w.writerow(self.header())
-            for row in data:
-                w.writerow([repr(float(x)) if math.isfinite(x) else "nan" for x in row])
+            csv.writer(fh).writerow(self.header())
+            np.savetxt(fh, data, delimiter=",", fmt="%.15g")
         return path
 
     @staticmethod
