@@ -140,8 +140,12 @@ class _Frozen:
         return self
 
     def __exit__(self, *exc):
-        self.sim.fdm.set_trim_status(False)
-        self.sim.write(P.PROPAGATE_ENABLED, 1.0)
+        sim = self.sim
+        sim.fdm.set_trim_status(False)
+        sim.write(P.PROPAGATE_ENABLED, 1.0)
+        if sim.has(P.AERO_CHECK_SURFACES_ONLY):
+            sim.write(P.AERO_CHECK_SURFACES_ONLY, 0.0)  # never fly on check-mode surfaces
+        sim._engaged = [None, None, None]  # engage flags were written directly: rewrite on next use
         return False
 
 

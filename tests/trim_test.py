@@ -86,6 +86,7 @@ def test_unreachable_trim_names_condition_and_cause(sim):
         sim.trim(InitialConditions(altitude_m=12000.0, speed_mps=60.0))
     msg = str(exc.value)
     assert "12000 m" in msg and "60 m/s" in msg
+    assert sim.read(P.AERO_CHECK_SURFACES_ONLY) == 0.0 and sim.read(P.PROPAGATE_ENABLED) == 1.0
     assert "limit" in msg or "converge" in msg
 
 
