@@ -128,7 +128,7 @@ class MPCConfig:
     q_gamma: float = 100.0
     r_canard: float = 1.0
     r_elevator: float = 2.0
-    kappa: float = 1e-5
+    kappa: float = 1e-3
     kmax: int = 5
     tol: float = 1e-6
     alpha_ls: float = 0.01

@@ -87,9 +87,7 @@ def reference_solve(pb: MPCProblem, x0_t, w_t, xr_t, ur, z, nu, kappa, kmax, tol
         s = qp.h - qp.P @ z
         neg = ds < 0
         tmax = np.min(-s[neg] / ds[neg]) if np.any(neg) else np.inf
-        step = 1.0
-        while step >= 0.99 * tmax and step > 1e-12:
-            step *= beta_ls
+        step = min(1.0, 0.99 * tmax)  # strictly inside, then Alg. 3.1
         it += 1
         for _ in range(40):
             r = qp.residual(z + step * dz, nu + step * dnu)

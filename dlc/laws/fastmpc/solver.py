@@ -515,9 +515,8 @@ def fast_mpc_solve(mats, lim, vecs, par, iw, Z, NU, W2, W3, x_k, u_prev, w_k, x_
         if not math.isfinite(tmax) and tmax != 1e300:
             status = STATUS_NONFINITE
             break
-        step = 1.0
-        while step >= 0.99 * tmax and step > 1e-12:
-            step *= beta
+        # start the backtracking at s = min(1, 0.99 s_max): strictly inside
+        step = 1.0 if 0.99 * tmax >= 1.0 else 0.99 * tmax
         accepted = False
         r2t = -1.0
         for _ in range(40):
