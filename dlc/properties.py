@@ -125,6 +125,20 @@ ELEVON_RO_POS_DEG = Prop("fcs/elevon-right-outer-pos-deg", "deg", "r", "right ou
 RUDDER_POS_DEG = Prop("fcs/rudder-pos-deg", "deg", "r", "rudder, TE left positive")
 LE_FLAP_POS_DEG = Prop("fcs/le-flap-pos-deg", "deg", "r", "leading-edge flap")
 
+# --------------------------------------------------------------------------- FCS internals and engine (fcs helper; docs/fcs.md)
+CONV_ALPHA_MAX_RAD = Prop("fcs/conv/alpha-max-rad", "rad", "r", "upper alpha limit of the conventional law's alpha limiter")
+CONV_Q_STICK_RADPS = Prop("fcs/conv/q-stick-radps", "rad/s", "r", "pitch-rate command from the stick, before the alpha limiter")
+CONV_P_CMD_RADPS = Prop("fcs/conv/p-cmd-radps", "rad/s", "r", "roll-rate command from the stick")
+CONV_INTEGRATOR_RAD = Prop("fcs/conv/integrator-rad", "rad", "r", "pitch integrator of the conventional law (tracks while pitch-engage)")
+CANARD_SYM_CMD_DEG = Prop("fcs/canard-sym-cmd-deg", "deg", "r", "symmetric canard command after the external-law mux")
+ELEVATOR_SYM_CMD_DEG = Prop("fcs/elevator-sym-cmd-deg", "deg", "r", "symmetric elevator command after the external-law mux")
+AILERON_POS_DEG = Prop("fcs/aileron-pos-deg", "deg", "r", "differential elevon position, (left - right)/2 of the four elevons")
+LE_FLAP_CMD_DEG = Prop("fcs/le-flap-cmd-deg", "deg", "rw", "leading-edge flap command (ADMIRE: 0)")
+ENGINE_THRUST_ADMIRE_N = Prop("propulsion/engine/admire-thrust-N", "N", "r", "ADMIRE table thrust at the lagged throttle")
+ENGINE_MACH_X = Prop("propulsion/engine/admire-mach-x", "-", "r", "Mach of the body-x velocity (engine table input)")
+ENGINE_FUEL_FLOW_ADMIRE_KGPH = Prop("propulsion/engine/admire-fuel-flow-kgph", "kg/h", "r", "ADMIRE table fuel flow")
+ENGINE_FUEL_FLOW_PPS = Prop("propulsion/engine/fuel-flow-rate-pps", "lb/s", "r", "JSBSim engine fuel flow (burns the tanks)")
+
 # --------------------------------------------------------------------------- aero inspection / check mode
 AERO_CM = Prop("aero/admire/Cm", "-", "r", "ADMIRE pitching-moment coefficient about the aerodata reference point")
 AERO_CN = Prop("aero/admire/CN", "-", "r", "ADMIRE normal-force coefficient")

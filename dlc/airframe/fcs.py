@@ -332,6 +332,7 @@ def _longitudinal(cfg: FcsConfig, misc: dict) -> str:
                + "<ifthen><le>" + _p(S + "alpha-rad") + _p(C + "sched/alpha-min-rad") + "</le>"
                + "<max>" + _p(C + "q-stick-radps") + _p(C + "q-hold-radps") + "</max>"
                + _p(C + "q-stick-radps") + "</ifthen></ifthen>")
+        out += _fn("alpha-max-admire", _p(C + "sched/alpha-max-rad"), C + "alpha-max-rad")
     else:
         # soft limiter: alpha_dot <= K (alpha_max - alpha), alpha_dot >= K (alpha_min - alpha);
         # q - alpha_dot is the kinematic flight-path rate (exact q_hold)
