@@ -274,9 +274,10 @@ def nyquist_plots(design, out_dir, actuator_tau_s: float = ACTUATOR_TAU_S, omega
         ax.plot(z.real, -z.imag, "b--", lw=0.8, label="ω < 0")
         th = np.linspace(0, 2 * np.pi, 400)
         ax.plot(np.cos(th), np.sin(th), "k:", lw=0.8, label="unit circle")
-        # the thesis' symmetric disk margin as a disk of excluded −1/(1+δ) points: real intercepts
+        # the thesis' symmetric disk margin as the disk of critical points −1/f, f in the gain
+        # disk with real intercepts (1−d)/(1+d) … (1+d)/(1−d): the loop must stay outside it
         d = math.tan(math.radians(THESIS_DISK_PHASE_MARGIN_DEG) / 2)
-        lo, hi = -1 / (1 - d), -1 / (1 + d)
+        lo, hi = -(1 + d) / (1 - d), -(1 - d) / (1 + d)
         c, r = (lo + hi) / 2, (hi - lo) / 2
         ax.plot(c + r * np.cos(th), r * np.sin(th), "r-", lw=0.8, label="thesis disk margin")
         ax.plot([-1], [0], "r+", ms=12)

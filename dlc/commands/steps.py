@@ -228,7 +228,7 @@ def _design_model():
     return linearize(sim, trim, states=STATES, inputs=INPUTS, actuators=False), trim
 
 
-def antiwindup_demo(model=None, trim=None, canard_limit_deg: float = 18.0, t_on_s: float = 10.0,
+def antiwindup_demo(model=None, trim=None, canard_limit_deg: float = 20.0, t_on_s: float = 10.0,
                     t_off_s: float = 20.0, duration_s: float = 30.0) -> dict:
     """Anti-windup on/off (thesis figs. 5.28/5.29) on the linear model with
     actuators: a full-aft delta step at ``t_on_s`` removed at ``t_off_s`` with

@@ -1,0 +1,94 @@
+"""``dlc margins``: stability margins of the LQ DLC law (thesis §3.1.1, §5).
+
+Designs the LQ law (default :class:`dlc.laws.lq.LQConfig`) from our
+linearisation of the aircraft at 600 m / 95 m/s (canard-0 trim), closes the
+loop with the first-order actuators (0.05 s) and breaks it at the plant
+input: multiloop symmetric disk margins and loop-at-a-time classical margins
+per input channel (:mod:`dlc.analysis.margins`), printed beside the thesis'
+±5.35 dB / 33.26°. ``--plot DIR`` writes Nyquist plots per channel.
+"""
+
+from __future__ import annotations
+
+import json
+import math
+import sys
+
+
+def register(subparsers) -> None:
+    p = subparsers.add_parser("margins", help="disk and loop-at-a-time margins of the LQ law (linear model with actuators)",
+                              description=__doc__.split("\n\n")[0])
+    p.add_argument("--json", action="store_true", help="print the margins as JSON")
+    p.add_argument("--plot", metavar="DIR", help="write Nyquist plots per input channel to DIR")
+    p.add_argument("--reference-model", action="store_true",
+                   help="use the BUILDUP §12 reference A, B instead of linearising the aircraft")
+    p.set_defaults(func=run)
+
+
+def reference_model():
+    """BUILDUP §12 canard-0 short-period model (docs/api-contract.md)."""
+    from dlc.linear_model import LinearModel
+
+    A = [[-0.8378, 0.9704], [3.5242, -0.8461]]
+    B = [[-0.0191, -0.3236], [3.3765, -6.9129]]
+    return LinearModel(A, B, ("alpha_rad", "q_radps"), ("canard_rad", "elevator_rad"))
+
+
+def aircraft_model():
+    """Our linearisation at the approach trim (600 m, 95 m/s, canard 0, gear up)."""
+    from dlc.laws.lq import INPUTS, STATES
+    from dlc.linearize import linearize
+    from dlc.sim import InitialConditions, Simulator
+
+    sim = Simulator()
+    ic = InitialConditions(altitude_m=600.0, speed_mps=95.0, gamma_deg=0.0, gear_down=False)
+    trim = sim.trim(ic, surfaces="canard0")
+    return linearize(sim, trim, states=STATES, inputs=INPUTS, actuators=False)
+
+
+def _f(v, nd=2):
+    return "inf" if isinstance(v, float) and math.isinf(v) else (f"{v:.{nd}f}" if isinstance(v, (int, float)) else str(v))
+
+
+def format_report(rep) -> str:
+    from dlc.analysis import margins as M
+
+    lines = [
+        "LQ DLC law, loop broken at the plant input, actuators 1/(0.05 s + 1), saturations omitted",
+        f"{'':<34}{'ours':>10}{'thesis':>10}{'goal':>8}",
+        f"{'multiloop disk gain margin [dB]':<34}{'±' + _f(rep.disk_gain_margin_db):>10}"
+        f"{'±' + _f(M.THESIS_DISK_GAIN_MARGIN_DB):>10}{'±' + _f(M.GOAL_DISK_GAIN_MARGIN_DB, 1):>8}",
+        f"{'multiloop disk phase margin [deg]':<34}{_f(rep.disk_phase_margin_deg):>10}"
+        f"{_f(M.THESIS_DISK_PHASE_MARGIN_DEG):>10}{_f(M.GOAL_DISK_PHASE_MARGIN_DEG, 1):>8}",
+        f"(worst at {rep.disk_omega_radps:.2f} rad/s; {rep.method})",
+        "loop at a time (other channel closed):",
+        f"{'channel':<10}{'GM [dB]':>10}{'PM [deg]':>10}{'wc [rad/s]':>12}{'disk GM [dB]':>14}{'disk PM [deg]':>15}",
+    ]
+    for ch, m in rep.channels.items():
+        gm = m["gain_margin_db"]
+        gm_s = "inf" if (math.isinf(gm) or gm > 100) else _f(gm)
+        wc = m["gain_crossover_radps"]
+        lines.append(f"{ch:<10}{gm_s:>10}{_f(m['phase_margin_deg'], 1):>10}{_f(wc) if wc else '—':>12}"
+                     f"{_f(m['disk_gain_margin_db']):>14}{_f(m['disk_phase_margin_deg'], 1):>15}")
+    lines.append(f"closed loop stable: {rep.closed_loop_stable}")
+    return "\n".join(lines)
+
+
+def run(args) -> int:
+    from dlc.analysis import margins as M
+    from dlc.laws.lq import LQConfig, design_lq
+
+    model = reference_model() if args.reference_model else aircraft_model()
+    design = design_lq(model, LQConfig())
+    rep = M.margins(design)
+    out = rep.to_dict()
+    out["model"] = "BUILDUP §12 reference" if args.reference_model else "dlc.linearize of the aircraft"
+    if args.plot:
+        out["nyquist_plots"] = M.nyquist_plots(design, args.plot)
+    if args.json:
+        print(json.dumps(out, indent=2))
+    else:
+        print(format_report(rep))
+        if args.plot:
+            print("wrote " + ", ".join(out["nyquist_plots"]))
+    return 0 if rep.closed_loop_stable else 1
