@@ -70,3 +70,34 @@ def test_bench_json(capsys):
     for key in ("jsbsim_steps_per_s", "loop_steps_per_s", "loop_cost_ratio"):
         assert res[key] > 0
     assert res["loop_cost_ratio"] == pytest.approx(res["jsbsim_steps_per_s"] / res["loop_steps_per_s"], rel=1e-9)
+
+
+def _rec(alpha_deg, agl_m, wow):
+    import numpy as np
+
+    from dlc.sim import MEAS_FIELDS, Record
+
+    n = len(alpha_deg)
+    cols = {f: np.zeros(n) for f in MEAS_FIELDS}
+    cols["t_s"] = np.arange(n) / 120.0
+    cols["alpha_rad"] = np.radians(alpha_deg)
+    cols["altitude_agl_m"] = np.asarray(agl_m, dtype=float)
+    cols["altitude_m"] = np.asarray(agl_m, dtype=float)
+    cols["vertical_speed_mps"] = -np.ones(n)
+    cols["weight_on_wheels"] = np.asarray(wow, dtype=bool)
+    return Record(cols)
+
+
+def test_summary_reports_departure_and_touchdown():
+    from dlc.commands.fly import summarize
+    from dlc.trim import TrimPoint
+
+    tp = TrimPoint(0.1, 0.1, 0.0, 0.0, 0.02, 0.1, 1e4, 95.0, 600.0, 9100.0)
+    dep = summarize(_rec([6.0, 20.0, 31.0, 40.0], [10, 9, 8, 7], [0, 0, 0, 0]), tp, "x")
+    assert dep["status"] == "departed" and dep["touchdown"] is None
+    assert dep["departed"]["t_s"] == pytest.approx(2 / 120)
+    td = summarize(_rec([6.0, 6.0, 6.0], [3, 2, 1.6], [0, 0, 1]), tp, "x")
+    assert td["status"] == "touchdown" and td["touchdown"]["t_s"] == pytest.approx(2 / 120)
+    assert td["touchdown"]["sink_rate_mps"] == pytest.approx(1.0)
+    air = summarize(_rec([6.0, 6.0], [30, 29], [0, 0]), tp, "x")
+    assert air["status"] == "airborne" and air["touchdown"] is None and air["departed"] is None

@@ -9,7 +9,8 @@ The script (:class:`ApproachScript`, all times from the trim):
 4. flare: below ``flare_agl_m`` (15 m above the runway) the reference
    becomes ``flare_gamma_deg`` (−1°);
 5. the run ends at touchdown (weight on the main wheels, or the c.g. at
-   ``0.5`` m above the runway with the gear up) or after ``--duration-s``.
+   ``0.5`` m above the runway with the gear up), when α leaves the aerodata
+   range −10 … 30° (status "departed"), or after ``--duration-s``.
 
 Who holds the stick: with a DLC law (any law of the registry other than
 ``conventional``; the laws use the thesis' delta stick mode, full forward =
@@ -36,6 +37,9 @@ import numpy as np
 from dlc.laws.base import Measurement, PilotInput
 
 _R2D = 180.0 / math.pi
+
+#: the run stops (status "departed") when alpha leaves the aerodata's range [rad]
+ALPHA_ENVELOPE_RAD = (math.radians(-10.0), math.radians(30.0))
 
 #: law names that may appear in the registry once their modules exist
 EXPECTED_LAWS = ("conventional", "lq", "mpc", "fastmpc")
@@ -143,6 +147,14 @@ def summarize(rec, trim, law: str, touchdown_agl_m: float = 0.5) -> dict:
     hit = np.nonzero(wow | (agl <= touchdown_agl_m))[0]
     if len(hit):
         td_idx = int(hit[0])
+    alpha = rec["alpha_rad"]
+    out_idx = np.nonzero((alpha < ALPHA_ENVELOPE_RAD[0]) | (alpha > ALPHA_ENVELOPE_RAD[1]))[0]
+    departed = None
+    if len(out_idx) and (td_idx is None or out_idx[0] <= td_idx):
+        i = int(out_idx[0])
+        departed = {"t_s": float(t[i] - t[0]), "alpha_deg": float(alpha[i] * _R2D),
+                    "reason": "alpha outside the aerodata range -10 ... 30 deg"}
+        td_idx = None
     touchdown = None
     if td_idx is not None:
         touchdown = {
@@ -155,6 +167,8 @@ def summarize(rec, trim, law: str, touchdown_agl_m: float = 0.5) -> dict:
         }
     return {
         "law": law,
+        "status": "departed" if departed else ("touchdown" if touchdown else "airborne"),
+        "departed": departed,
         "duration_s": float(t[-1] - t[0] + (t[1] - t[0] if len(t) > 1 else 0.0)),
         "final_altitude_m": float(rec["altitude_m"][-1]),
         "final_altitude_agl_m": float(agl[-1]),
@@ -189,7 +203,8 @@ def fly(law: str = "conventional", duration_s: float = 140.0, out=None, surfaces
     touchdown_agl = 0.5
 
     def stop(m: Measurement) -> bool:
-        return m.weight_on_wheels or (not script.gear_down and m.altitude_agl_m <= touchdown_agl)
+        return (m.weight_on_wheels or (not script.gear_down and m.altitude_agl_m <= touchdown_agl)
+                or not ALPHA_ENVELOPE_RAD[0] <= m.alpha_rad <= ALPHA_ENVELOPE_RAD[1])
 
     rec = sim.run(duration_s, stop=stop)
     summary = summarize(rec, trim, flown, touchdown_agl)
@@ -220,7 +235,10 @@ def _human(s: dict) -> str:
                  f"(AGL {s['final_altitude_agl_m']:.1f} m), gamma {s['final_gamma_deg']:.2f} deg, speed {s['final_speed_mps']:.1f} m/s")
     lines.append(f"  max |theta - theta_trim| {s['max_abs_dtheta_deg']:.2f} deg, max alpha {s['max_alpha_deg']:.2f} deg")
     td = s["touchdown"]
-    if td:
+    if s["departed"]:
+        d = s["departed"]
+        lines.append(f"  DEPARTED at {d['t_s']:.1f} s: alpha {d['alpha_deg']:.1f} deg ({d['reason']})")
+    elif td:
         lines.append(f"  touchdown at {td['t_s']:.1f} s, {td['north_m']:.0f} m north, sink rate {td['sink_rate_mps']:.2f} m/s")
     else:
         lines.append("  no touchdown")
