@@ -556,6 +556,12 @@ def fast_mpc_solve(mats, lim, vecs, par, iw, Z, NU, W2, W3, x_k, u_prev, w_k, x_
 
 
 @njit(cache=True, fastmath=_FM)
+def start_kernel(mats, lim, vecs, iw, Z, NU):
+    """Test entry: the start point (warm shift or cold) only; returns False if infeasible."""
+    return _start(Z, NU, vecs[0], vecs[1], mats, lim, iw[0], iw[1], iw[2], iw[4] != 0, iw[5] != 0)
+
+
+@njit(cache=True, fastmath=_FM)
 def newton_direction_kernel(mats, lim, vecs, par, iw, Z, NU, W2, W3, out_dz, out_dnu):
     """Test entry: residuals and the structured Newton step at (Z, NU) (no start, no line search).
 
@@ -717,6 +723,22 @@ class FastMPCSolver:
         self.Z[:] = np.asarray(z, float).reshape(pb.N, pb.n + pb.m)
         self.NU[:] = np.asarray(nu, float).reshape(pb.N, pb.n)
         self._have_plan = True
+
+    def initial_point(self, x0, u_prev, w, shift: bool = True):
+        """The start point the next :meth:`solve` would use (warm start (3.33)
+        repaired into the interior, or cold start) — for tests. Returns (z, ν)
+        vectors; the solver state is not changed."""
+        pb = self.problem
+        V = np.zeros((4, pb.n))
+        V[0, :pb.nx], V[0, pb.nx:], V[1, :pb.nx] = x0, u_prev, w
+        iw = self._iw.copy()
+        iw[4] = shift
+        iw[5] = not self._have_plan
+        Z = self.Z.copy()
+        NU = self.NU.copy()
+        if not start_kernel(self._mats, self._lim, V, iw, Z, NU):
+            raise ValueError("no strictly feasible start exists for these bounds")
+        return Z.ravel(), NU.ravel()
 
     def newton_step(self, x0_t, w_t, xr_t, ur, z, nu):
         """Structured Newton step (3.30) at (z, ν) — for tests. Returns (Δz, Δν) as vectors."""
