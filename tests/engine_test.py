@@ -14,6 +14,7 @@ import pytest
 jsbsim = pytest.importorskip("jsbsim")
 
 from dlc import paths  # noqa: E402
+from dlc import properties as P  # noqa: E402
 from dlc.airframe import engine  # noqa: E402
 
 FT = 0.3048
@@ -25,13 +26,13 @@ def _frozen(throttle: float):
     f = jsbsim.FGFDMExec(str(paths.jsbsim_root()), None)
     f.set_debug_level(0)
     assert f.load_model("admire")
-    f["ic/h-sl-ft"] = 600.0 / FT
-    f["ic/vt-fps"] = 95.0 / FT
-    f["ic/alpha-deg"] = 0.0
-    f["fcs/throttle-cmd-norm"] = throttle
+    f[P.IC_H_SL_FT.name] = 600.0 / FT
+    f[P.IC_VT_FPS.name] = 95.0 / FT
+    f[P.IC_ALPHA_DEG.name] = 0.0
+    f[P.THROTTLE_CMD_NORM.name] = throttle
     f.run_ic()
-    f["propulsion/set-running"] = -1
-    f["simulation/models/FGPropagate/enabled"] = 0.0
+    f[P.SET_RUNNING.name] = -1
+    f[P.PROPAGATE_ENABLED.name] = 0.0
     return f
 
 
@@ -41,17 +42,17 @@ def _run(f, seconds: float):
 
 
 def _thrust_n(f) -> float:
-    return f["propulsion/engine/thrust-lbs"] * LBF
+    return f[P.THRUST_LBS.name] * LBF
 
 
 @pytest.mark.parametrize("tss, kn", [(0.0, 4.0), (0.1, 10.1), (0.5, 37.3), (0.78, 58.2), (1.0, 108.7)])
 def test_thrust_matches_the_admire_tables(tss, kn):
     f = _frozen(tss)
     _run(f, 0.5)
-    assert f["fcs/throttle-pos-norm"] == pytest.approx(tss, abs=1e-9)  # no lag left after run_ic
-    mach_x = f["propulsion/engine/admire-mach-x"]
+    assert f[P.THROTTLE_POS.name] == pytest.approx(tss, abs=1e-9)  # no lag left after run_ic
+    mach_x = f[P.ENGINE_MACH_X.name]
     assert mach_x == pytest.approx(95.0 / 337.95, abs=0.002)
-    expected = engine.admire_thrust_n(tss, f["position/h-sl-meters"], mach_x)
+    expected = engine.admire_thrust_n(tss, f[P.H_SL_M.name], mach_x)
     assert _thrust_n(f) == pytest.approx(expected, rel=1e-3)
     # BUILDUP.md §9 sample values at 600 m / 95 m/s
     assert _thrust_n(f) / 1000.0 == pytest.approx(kn, rel=0.015)
@@ -61,8 +62,8 @@ def test_fuel_flow_matches_the_admire_tables():
     for tss in (0.1, 0.6, 0.9):
         f = _frozen(tss)
         _run(f, 40.0)  # N2 spool and JSBSim's fuel-flow rate limit (1000 lb/h per s) settle
-        kgph = f["propulsion/engine/fuel-flow-rate-pps"] * 3600.0 * 0.45359237
-        expected = engine.admire_fuel_flow_kgph(tss, f["position/h-sl-meters"], f["propulsion/engine/admire-mach-x"])
+        kgph = f[P.ENGINE_FUEL_FLOW_PPS.name] * 3600.0 * 0.45359237
+        expected = engine.admire_fuel_flow_kgph(tss, f[P.H_SL_M.name], f[P.ENGINE_MACH_X.name])
         assert kgph == pytest.approx(expected, rel=0.01), f"tss {tss}"
 
 
@@ -71,7 +72,7 @@ def test_afterburner_burns_more_fuel_per_thrust():
     for tss in (0.7, 1.0):
         f = _frozen(tss)
         _run(f, 40.0)
-        sfc.append(f["propulsion/engine/fuel-flow-rate-pps"] / f["propulsion/engine/thrust-lbs"])
+        sfc.append(f[P.ENGINE_FUEL_FLOW_PPS.name] / f[P.THRUST_LBS.name])
     assert sfc[1] > 1.5 * sfc[0]
 
 
@@ -79,19 +80,19 @@ def test_spool_lag_is_first_order_2_s():
     f = _frozen(0.1)
     _run(f, 1.0)
     t0 = _thrust_n(f)
-    f["fcs/throttle-cmd-norm"] = 0.5
+    f[P.THROTTLE_CMD_NORM.name] = 0.5
     tp, thrust = [], []
     for _ in range(int(10 * RATE_HZ)):
         f.run()
-        tp.append(f["fcs/throttle-pos-norm"])
+        tp.append(f[P.THROTTLE_POS.name])
         thrust.append(_thrust_n(f))
     tp, thrust = np.asarray(tp), np.asarray(thrust)
     k2 = 2 * RATE_HZ - 1  # t = 2 s
     assert tp[k2] == pytest.approx(0.1 + 0.4 * (1 - math.exp(-1.0)), abs=0.005)
     assert thrust[int(0.2 * RATE_HZ)] < t0 + 0.2 * (thrust[-1] - t0)  # no instant thrust
     assert np.all(np.diff(thrust) >= -1e-6)  # monotonic spool-up
-    assert thrust[-1] == pytest.approx(engine.admire_thrust_n(tp[-1], f["position/h-sl-meters"],
-                                                              f["propulsion/engine/admire-mach-x"]), rel=1e-3)
+    assert thrust[-1] == pytest.approx(engine.admire_thrust_n(tp[-1], f[P.H_SL_M.name],
+                                                              f[P.ENGINE_MACH_X.name]), rel=1e-3)
 
 
 def test_committed_engine_files_match_generator():

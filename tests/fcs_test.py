@@ -19,6 +19,7 @@ import pytest
 jsbsim = pytest.importorskip("jsbsim")
 
 from dlc import paths  # noqa: E402
+from dlc import properties as P  # noqa: E402
 from dlc.airframe import fcs  # noqa: E402
 
 FT = 0.3048
@@ -40,22 +41,22 @@ def _fdm(throttle: float = TRIM_THROTTLE, alpha_offset_deg: float = 0.0, hand_ov
     f.set_debug_level(0)
     assert f.load_model("admire")
     f.set_dt(1.0 / RATE_HZ)
-    f["ic/h-sl-ft"] = 600.0 / FT
-    f["ic/vt-fps"] = 95.0 / FT
-    f["ic/alpha-deg"] = TRIM_ALPHA_DEG + alpha_offset_deg
-    f["ic/gamma-deg"] = 0.0
-    f["gear/gear-cmd-norm"] = 0.0
-    f["gear/gear-pos-norm"] = 0.0
-    f["fcs/throttle-cmd-norm"] = throttle
-    f["fcs/ext/pitch-engage"] = 1.0
-    f["fcs/ext/canard-cmd-deg"] = 0.0
-    f["fcs/ext/elevator-cmd-deg"] = TRIM_ELEVATOR_DEG
+    f[P.IC_H_SL_FT.name] = 600.0 / FT
+    f[P.IC_VT_FPS.name] = 95.0 / FT
+    f[P.IC_ALPHA_DEG.name] = TRIM_ALPHA_DEG + alpha_offset_deg
+    f[P.IC_GAMMA_DEG.name] = 0.0
+    f[P.GEAR_CMD_NORM.name] = 0.0
+    f[P.GEAR_POS.name] = 0.0
+    f[P.THROTTLE_CMD_NORM.name] = throttle
+    f[P.EXT_PITCH_ENGAGE.name] = 1.0
+    f[P.EXT_CANARD_CMD_DEG.name] = 0.0
+    f[P.EXT_ELEVATOR_CMD_DEG.name] = TRIM_ELEVATOR_DEG
     f.run_ic()
-    f["propulsion/set-running"] = -1
+    f[P.SET_RUNNING.name] = -1
     if hand_over:
         for _ in range(12):
             f.run()
-        f["fcs/ext/pitch-engage"] = 0.0
+        f[P.EXT_PITCH_ENGAGE.name] = 0.0
     return f
 
 
@@ -98,8 +99,8 @@ def test_variant_a_changes_only_multiplied_gains():
 # --------------------------------------------------------------------------- conventional law
 def test_pitch_stick_step_settles_on_the_commanded_rate():
     f = _fdm()
-    f["fcs/elevator-cmd-norm"] = -0.1  # 10 % aft stick: 8 N pull
-    r = _run(f, 6.0, {"q": "velocities/q-rad_sec", "qc": "fcs/conv/q-cmd-radps"})
+    f[P.ELEVATOR_CMD_NORM.name] = -0.1  # 10 % aft stick: 8 N pull
+    r = _run(f, 6.0, {"q": P.Q_RADPS.name, "qc": P.CONV_Q_CMD_RADPS.name})
     qc = r["qc"][-1]
     assert qc == pytest.approx(math.radians(0.285104 * 8.0), rel=1e-3)  # FCS.md §2.1 gradient
     t = np.arange(len(r["q"])) / RATE_HZ
@@ -112,9 +113,10 @@ def test_pitch_stick_step_settles_on_the_commanded_rate():
 
 def test_stick_centred_holds_attitude_for_60_s():
     f = _fdm()
-    theta0 = f["attitude/theta-deg"]
-    r = _run(f, 60.0, {"theta": "attitude/theta-deg", "q": "velocities/q-rad_sec", "phi": "attitude/phi-deg",
-                       "alpha": "aero/alpha-deg"})
+    theta0 = math.degrees(f[P.THETA_RAD.name])
+    r = _run(f, 60.0, {"theta": P.THETA_RAD.name, "q": P.Q_RADPS.name, "phi": P.PHI_RAD.name,
+                       "alpha": P.ALPHA_RAD.name})
+    r = {k: np.degrees(v) if k != "q" else v for k, v in r.items()}
     assert np.max(np.abs(r["theta"] - theta0)) < 1.0
     assert np.max(np.abs(r["q"][-RATE_HZ * 10:])) < math.radians(0.1)
     assert np.max(np.abs(r["phi"])) < 0.5
@@ -123,10 +125,11 @@ def test_stick_centred_holds_attitude_for_60_s():
 
 def test_full_aft_stick_keeps_alpha_below_the_limiter_limit():
     f = _fdm(throttle=0.78)
-    limit_deg = math.degrees(f["fcs/conv/alpha-max-rad"])
+    limit_deg = math.degrees(f[P.CONV_ALPHA_MAX_RAD.name])
     assert 15.0 < limit_deg <= 28.0
-    f["fcs/elevator-cmd-norm"] = -1.0
-    r = _run(f, 6.0, {"alpha": "aero/alpha-deg", "qs": "fcs/conv/q-stick-radps"})
+    f[P.ELEVATOR_CMD_NORM.name] = -1.0
+    r = _run(f, 6.0, {"alpha": P.ALPHA_RAD.name, "qs": P.CONV_Q_STICK_RADPS.name})
+    r["alpha"] = np.degrees(r["alpha"])
     assert r["qs"][-1] == pytest.approx(math.radians(0.285104 * 80.0), rel=1e-3)
     assert r["alpha"].max() < limit_deg + 0.5
     assert r["alpha"].max() > limit_deg - 1.5, "limiter too conservative: alpha stays far below its limit"
@@ -135,18 +138,18 @@ def test_full_aft_stick_keeps_alpha_below_the_limiter_limit():
 def test_alpha_trim_output_is_the_x0_schedule():
     f = _fdm()
     # FCS.md §7: 6.62 deg at M 0.281 / 600 m; the sensed Mach at 95 m/s is 0.281
-    assert f["fcs/conv/alpha-trim-deg"] == pytest.approx(6.62, abs=0.05)
+    assert f[P.CONV_ALPHA_TRIM_DEG.name] == pytest.approx(6.62, abs=0.05)
 
 
 # --------------------------------------------------------------------------- external interface
 def test_external_pitch_command_replaces_the_law_and_limits_still_hold():
     f = _fdm()
-    f["fcs/ext/canard-cmd-deg"] = 40.0      # beyond +25
-    f["fcs/ext/elevator-cmd-deg"] = -40.0   # beyond -28.72
-    f["fcs/ext/pitch-engage"] = 1.0
-    r = _run(f, 1.5, {"c": "fcs/canard-pos-deg", "cl": "fcs/canard-left-pos-deg",
-                      "e": "fcs/elevator-pos-deg", "eli": "fcs/elevon-left-inner-pos-deg",
-                      "at": "fcs/conv/alpha-trim-deg"})
+    f[P.EXT_CANARD_CMD_DEG.name] = 40.0      # beyond +25
+    f[P.EXT_ELEVATOR_CMD_DEG.name] = -40.0   # beyond -28.72
+    f[P.EXT_PITCH_ENGAGE.name] = 1.0
+    r = _run(f, 1.5, {"c": P.CANARD_POS_DEG.name, "cl": P.CANARD_LEFT_POS_DEG.name,
+                      "e": P.ELEVATOR_POS_DEG.name, "eli": P.ELEVON_LI_POS_DEG.name,
+                      "at": P.CONV_ALPHA_TRIM_DEG.name})
     for k in ("c", "cl"):
         assert r[k].max() <= 25.0 + 1e-9
         assert r[k][-1] == pytest.approx(25.0, abs=0.05)
@@ -162,32 +165,32 @@ def test_external_pitch_command_replaces_the_law_and_limits_still_hold():
 
 def test_external_command_is_followed_exactly_and_hand_back_is_bumpless():
     f = _fdm()
-    f["fcs/ext/canard-cmd-deg"] = 2.0
-    f["fcs/ext/elevator-cmd-deg"] = 3.0
-    f["fcs/ext/pitch-engage"] = 1.0
+    f[P.EXT_CANARD_CMD_DEG.name] = 2.0
+    f[P.EXT_ELEVATOR_CMD_DEG.name] = 3.0
+    f[P.EXT_PITCH_ENGAGE.name] = 1.0
     _run(f, 1.0, {})
-    assert f["fcs/canard-pos-deg"] == pytest.approx(2.0, abs=1e-3)
-    assert f["fcs/elevator-pos-deg"] == pytest.approx(3.0, abs=1e-3)
+    assert f[P.CANARD_POS_DEG.name] == pytest.approx(2.0, abs=1e-3)
+    assert f[P.ELEVATOR_POS_DEG.name] == pytest.approx(3.0, abs=1e-3)
     # back to the trim surfaces, then let the law fly: its command starts where the external one was
-    f["fcs/ext/canard-cmd-deg"] = 0.0
-    f["fcs/ext/elevator-cmd-deg"] = TRIM_ELEVATOR_DEG
+    f[P.EXT_CANARD_CMD_DEG.name] = 0.0
+    f[P.EXT_ELEVATOR_CMD_DEG.name] = TRIM_ELEVATOR_DEG
     _run(f, 1.0, {})
-    assert f["fcs/conv/elevator-cmd-deg"] == pytest.approx(TRIM_ELEVATOR_DEG, abs=0.3)
-    before = f["fcs/elevator-sym-cmd-deg"]
-    f["fcs/ext/pitch-engage"] = 0.0
+    assert f[P.CONV_ELEVATOR_CMD_DEG.name] == pytest.approx(TRIM_ELEVATOR_DEG, abs=0.3)
+    before = f[P.ELEVATOR_SYM_CMD_DEG.name]
+    f[P.EXT_PITCH_ENGAGE.name] = 0.0
     f.run()
-    assert abs(f["fcs/elevator-sym-cmd-deg"] - before) < 0.5
+    assert abs(f[P.ELEVATOR_SYM_CMD_DEG.name] - before) < 0.5
 
 
 def test_external_lateral_and_rudder_commands_respect_limits():
     f = _fdm()
-    f["fcs/ext/pitch-engage"] = 1.0  # symmetric part fixed, so each elevon = ±aileron command
-    f["fcs/ext/elevator-cmd-deg"] = 0.0
-    f["fcs/ext/lateral-engage"] = 1.0
-    f["fcs/ext/aileron-cmd-deg"] = 60.0
-    f["fcs/ext/rudder-cmd-deg"] = -60.0
-    r = _run(f, 1.0, {"lo": "fcs/elevon-left-outer-pos-deg", "ro": "fcs/elevon-right-outer-pos-deg",
-                      "rud": "fcs/rudder-pos-deg"})
+    f[P.EXT_PITCH_ENGAGE.name] = 1.0  # symmetric part fixed, so each elevon = ±aileron command
+    f[P.EXT_ELEVATOR_CMD_DEG.name] = 0.0
+    f[P.EXT_LATERAL_ENGAGE.name] = 1.0
+    f[P.EXT_AILERON_CMD_DEG.name] = 60.0
+    f[P.EXT_RUDDER_CMD_DEG.name] = -60.0
+    r = _run(f, 1.0, {"lo": P.ELEVON_LO_POS_DEG.name, "ro": P.ELEVON_RO_POS_DEG.name,
+                      "rud": P.RUDDER_POS_DEG.name})
     assert r["lo"].max() <= 28.72 + 1e-9 and r["lo"][-1] == pytest.approx(28.72, abs=0.05)
     assert r["ro"].min() >= -28.72 - 1e-9 and r["ro"][-1] == pytest.approx(-28.72, abs=0.05)
     assert r["rud"].min() >= -30.0 - 1e-9 and r["rud"][-1] == pytest.approx(-30.0, abs=0.05)
@@ -197,13 +200,13 @@ def test_external_lateral_and_rudder_commands_respect_limits():
 
 def test_external_throttle_replaces_the_pilot_throttle():
     f = _fdm()
-    f["fcs/ext/throttle-engage"] = 1.0
-    f["fcs/ext/throttle-cmd-norm"] = 0.5
+    f[P.EXT_THROTTLE_ENGAGE.name] = 1.0
+    f[P.EXT_THROTTLE_CMD_NORM.name] = 0.5
     _run(f, 10.0, {})
-    assert f["fcs/throttle-pos-norm"] == pytest.approx(0.5, abs=0.01)  # 2 s lag: 5 time constants
-    f["fcs/ext/throttle-engage"] = 0.0
+    assert f[P.THROTTLE_POS.name] == pytest.approx(0.5, abs=0.01)  # 2 s lag: 5 time constants
+    f[P.EXT_THROTTLE_ENGAGE.name] = 0.0
     _run(f, 10.0, {})
-    assert f["fcs/throttle-pos-norm"] == pytest.approx(TRIM_THROTTLE, abs=0.01)
+    assert f[P.THROTTLE_POS.name] == pytest.approx(TRIM_THROTTLE, abs=0.01)
 
 
 # --------------------------------------------------------------------------- bare airframe
@@ -211,7 +214,7 @@ def test_bare_airframe_time_to_double():
     """Surfaces held at trim (external interface engaged throughout): a 0.3 deg alpha
     disturbance diverges with a time to double of 0.6–0.8 s (BUILDUP.md §12: 0.69 s)."""
     f = _fdm(alpha_offset_deg=0.3, hand_over=False)
-    r = _run(f, 2.5, {"q": "velocities/q-rad_sec", "e": "fcs/elevator-pos-deg"})
+    r = _run(f, 2.5, {"q": P.Q_RADPS.name, "e": P.ELEVATOR_POS_DEG.name})
     assert np.all(np.abs(r["e"] - TRIM_ELEVATOR_DEG) < 1e-6)  # no feedback reaches the surfaces
     t = (np.arange(len(r["q"])) + 1) / RATE_HZ
     sel = (t > 1.0) & (t < 2.5)  # the stable root (-2.7/s) has died out
@@ -236,14 +239,14 @@ def test_stock_script_stays_stable_and_in_the_envelope():
     f.set_debug_level(0)
     assert f.load_script(str(root / "scripts" / "approach_doublet.xml"))
     f.run_ic()
-    theta0 = f["attitude/theta-deg"]
+    theta0 = math.degrees(f[P.THETA_RAD.name])
     alpha, h, v, theta = [], [], [], []
     while f.run():
-        alpha.append(f["aero/alpha-deg"])
-        h.append(f["position/h-sl-meters"])
-        v.append(f["velocities/vt-fps"] * FT)
-        theta.append(f["attitude/theta-deg"])
-    assert f["simulation/sim-time-sec"] == pytest.approx(30.0, abs=0.02)
+        alpha.append(math.degrees(f[P.ALPHA_RAD.name]))
+        h.append(f[P.H_SL_M.name])
+        v.append(f[P.VT_FPS.name] * FT)
+        theta.append(math.degrees(f[P.THETA_RAD.name]))
+    assert f[P.SIM_TIME_S.name] == pytest.approx(30.0, abs=0.02)
     alpha, h, v, theta = map(np.asarray, (alpha, h, v, theta))
     assert np.all((alpha > 0.0) & (alpha < 15.0))
     assert np.all((h > 500.0) & (h < 700.0))
