@@ -175,3 +175,58 @@ def test_python_twin_matches_jsbsim(fdm):
             assert fdm[f"aero/admire/{c}"] == pytest.approx(py[c], abs=1e-7)
     finally:
         fdm["aero/admire/check/enable"] = 0.0
+
+
+def _admire_atmosphere(h_m):
+    """ADMIRE's own atmosphere (BUILDUP.md §9): density, speed of sound."""
+    t = 288.15 - 0.0065 * h_m
+    p = 101325.0 * (t / 288.15) ** (9.81 / (287.0 * 0.0065))
+    return p / (287.0 * t), math.sqrt(1.4 * 287.0 * t)
+
+
+def test_approach_trim_of_the_jsbsim_build_up(fdm):
+    """BUILDUP.md §12: 600 m, 95 m/s, gear up, canard 0 -> alpha 6.493, elevons 1.348, thrust 9.96 kN.
+
+    Coefficients from JSBSim in check mode; capture ratio from the ADMIRE fuel flow at the
+    throttle that gives the trim thrust (BUILDUP.md §9 with the ADMIRE 4.1 factor 0.8 + 0.4 tss).
+    """
+    from scipy.optimize import brentq, fsolve
+
+    h, v, mass, g = 600.0, 95.0, 9100.0, 9.81
+    rho, a = _admire_atmosphere(h)
+    qbar = 0.5 * rho * v * v
+    thrust01, fuel01 = tables.load_table("THRUST01"), tables.load_table("FUEL01")
+    elevons = ("right_outer_elevon_deg", "right_inner_elevon_deg", "left_inner_elevon_deg", "left_outer_elevon_deg")
+
+    def cai_of(thrust_n, alpha_deg):
+        mx = v / a * math.cos(math.radians(alpha_deg))
+        tss = brentq(lambda t: thrust01.evaluate(t, h, mx) * (0.8 + 0.4 * t) - thrust_n, 0.0, 0.78)
+        fuel = fuel01.evaluate(tss, h, mx) * (0.8 + 0.4 * tss) / 3600.0
+        return fuel / aero.FUEL_AIR_DRY / (rho * v * aero.INLET_AREA_M2)
+
+    base = {n: 0.0 for n in aero.INPUT_NAMES}
+    base.update(altitude_m=h, mach=v / a, V_mps=v, qbar_Pa=qbar, nz_g=1.0)
+
+    def residual(x):
+        alpha, de, thrust = x
+        inp = dict(base, alpha_deg=alpha, nz_g=math.cos(math.radians(alpha)), capture_ratio=cai_of(thrust, alpha))
+        inp.update({e: de for e in elevons})
+        for k, val in inp.items():
+            fdm[f"aero/admire/check/{k}"] = float(val)
+        fdm.run_ic()
+        ct, cn, cm = (fdm[f"aero/admire/{c}"] for c in ("CT", "CN", "Cm"))
+        w, th = mass * g, math.radians(alpha)
+        return [-qbar * aero.S_REF_M2 * ct + thrust - w * math.sin(th),
+                -qbar * aero.S_REF_M2 * cn + w * math.cos(th),
+                qbar * aero.S_REF_M2 * aero.C_REF_M * cm - 0.15 * thrust]
+
+    fdm["aero/admire/check/enable"] = 1.0
+    try:
+        alpha, de, thrust = fsolve(residual, [6.0, 1.0, 9000.0], xtol=1e-10)
+        print(f"trim: alpha {alpha:.4f} deg, elevons {de:.4f} deg, thrust {thrust:.1f} N")
+        assert max(abs(r) for r in residual([alpha, de, thrust])) < 1e-3
+    finally:
+        fdm["aero/admire/check/enable"] = 0.0
+    assert alpha == pytest.approx(6.493, abs=0.01)
+    assert de == pytest.approx(1.348, abs=0.01)
+    assert thrust == pytest.approx(9960.0, rel=0.01)
