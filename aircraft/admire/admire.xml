@@ -20,6 +20,9 @@
     Air-brake tables (unused by ADMIRE) left out. Aeroelastic terms kept, including the
     nz and q_dot terms (previous-step values, as in ADMIRE). Coefficients are about the
     aerodata reference point (AERORP); JSBSim transfers the moments to the c.g.
+    The flight-state inputs are functions at the top of the aerodynamics section (JSBSim
+    runs systems before it updates alpha, qbar and rates; a system would lag one step);
+    Systems/admire-aero-inputs.xml holds the check mode, surface inputs and deflections.
   * Capture ratio: computed physically, cai = m_fuel/(f rho V A_inlet) with the ADMIRE
     fuel-flow tables converted from kg/h to kg/s (BUILDUP.md section 5; ADMIRE 4.1 as coded
     omits the conversion and always reads cai = 3), f = 1/38 dry, 1/25 with afterburner,
@@ -45,7 +48,7 @@
     <reference refID="FOI-R--1624--SE" author="Forssell, L.; Nilsson, U." title="ADMIRE - The Aero-Data Model In a Research Environment, Version 4.0, Model Description" date="2005"/>
     <reference refID="GAM" author="Backstrom, H." title="Report on the usage of the Generic Aerodata Model" date="1997"/>
     <reference refID="ADMIRE 4.1" author="FOI" title="ADMIRE 4.1 distribution (aerodata, build-up, Simulink model)" date="2005"/>
-    <reference refID="thesis" author="(MSc thesis, 2019)" title="Direct lift control for a delta-canard fighter (source thesis of this project)" date="2019"/>
+    <reference refID="LiTH-ISY-EX--19/5214--SE" author="Astrand, M.; Ohrn, P." title="Direct Lift Control of Fighter Aircraft (MSc thesis, Linkoping University)" date="2019"/>
     <reference refID="BUILDUP" author="dlc project team" title="docs/BUILDUP.md: ADMIRE/GAM coefficient build-up and JSBSim mapping" date="2026"/>
   </fileheader>
   <metrics>
