@@ -11,9 +11,10 @@ Measured in the same process, from the same trim (600 m, 95 m/s, canard 0):
 * ``loop_cost_ratio`` = jsbsim_steps_per_s / loop_steps_per_s (cost per step
   of the loop relative to bare JSBSim; goal ≤ 1.5).
 
-Each figure is the best of ``repeats`` runs of ``duration_s`` simulated
-seconds, started from the trim (best-of reduces the noise of a shared
-machine). ``--mpc`` adds ``dlc.laws.fastmpc.bench.mpc_benchmark()`` if that
+Each figure is the best of ``repeats`` interleaved runs of ``duration_s``
+simulated seconds, started from the trim, timed with the thread's CPU time
+(best-of and CPU time reduce the noise of a shared machine; wall-clock
+figures are reported as ``wall_*``). ``--mpc`` adds ``dlc.laws.fastmpc.bench.mpc_benchmark()`` if that
 module exists.
 """
 
@@ -36,14 +37,13 @@ class TrivialLaw:
 
     def __init__(self, trim):
         self.trim = trim
+        self._c, self._e, self._a = trim.canard_rad, trim.elevator_rad, trim.alpha_rad
 
     def reset(self, meas: Measurement) -> None:
         pass
 
     def update(self, meas: Measurement, pilot: PilotInput) -> Commands:
-        tr = self.trim
-        return Commands(canard_rad=tr.canard_rad,
-                        elevator_rad=tr.elevator_rad + 1.0 * (meas.alpha_rad - tr.alpha_rad) + 0.5 * meas.q_radps)
+        return Commands(self._c, self._e + (meas.alpha_rad - self._a) + 0.5 * meas.q_radps)
 
 
 def _restart(sim, ic, trim):
@@ -51,8 +51,14 @@ def _restart(sim, ic, trim):
     sim.hold_trim(trim)
 
 
-def run_benchmark(duration_s: float = 10.0, repeats: int = 5) -> dict:
-    """Measure the three figures (see the module docstring); returns a dict."""
+def run_benchmark(duration_s: float = 2.0, repeats: int = 15) -> dict:
+    """Measure the three figures (see the module docstring); returns a dict.
+
+    Bare and loop runs are interleaved ``repeats`` times; the best (smallest)
+    time of each is kept. Times are the thread's CPU time
+    (:func:`time.thread_time`, not disturbed by other processes on a shared
+    machine); the wall-clock figures are reported too.
+    """
     from dlc.sim import InitialConditions, Simulator
 
     sim = Simulator()
@@ -60,32 +66,40 @@ def run_benchmark(duration_s: float = 10.0, repeats: int = 5) -> dict:
     trim = sim.trim(ic, surfaces="canard0")
     n = int(round(duration_s * 120))
     fdm_run = sim.fdm.run
+    clock, wall = time.thread_time, time.perf_counter
 
-    best_bare = float("inf")
-    best_loop = float("inf")
+    best = {"bare": float("inf"), "loop": float("inf"), "bare_wall": float("inf"), "loop_wall": float("inf")}
     for _ in range(repeats):
         _restart(sim, ic, trim)
         sim.set_laws([])  # conventional XML law flies
         sim.set_pilot(PilotInput())
         sim.step()
-        t0 = time.perf_counter()
+        w0, t0 = wall(), clock()
         for _ in range(n):
             fdm_run()
-        best_bare = min(best_bare, time.perf_counter() - t0)
+        t1, w1 = clock(), wall()
+        best["bare"] = min(best["bare"], t1 - t0)
+        best["bare_wall"] = min(best["bare_wall"], w1 - w0)
 
         _restart(sim, ic, trim)
         sim.set_laws([TrivialLaw(trim)])
         sim.set_pilot(PilotInput())
-        t0 = time.perf_counter()
+        w0, t0 = wall(), clock()
         rec = sim.run(n / 120.0)
-        best_loop = min(best_loop, time.perf_counter() - t0)
+        t1, w1 = clock(), wall()
+        best["loop"] = min(best["loop"], t1 - t0)
+        best["loop_wall"] = min(best["loop_wall"], w1 - w0)
         assert len(rec) == n
     out = {
-        "jsbsim_steps_per_s": n / best_bare,
-        "loop_steps_per_s": n / best_loop,
-        "loop_cost_ratio": best_loop / best_bare,
-        "jsbsim_us_per_step": best_bare / n * 1e6,
-        "loop_us_per_step": best_loop / n * 1e6,
+        "jsbsim_steps_per_s": n / best["bare"],
+        "loop_steps_per_s": n / best["loop"],
+        "loop_cost_ratio": best["loop"] / best["bare"],
+        "jsbsim_us_per_step": best["bare"] / n * 1e6,
+        "loop_us_per_step": best["loop"] / n * 1e6,
+        "wall_jsbsim_steps_per_s": n / best["bare_wall"],
+        "wall_loop_steps_per_s": n / best["loop_wall"],
+        "wall_loop_cost_ratio": best["loop_wall"] / best["bare_wall"],
+        "clock": "thread CPU time (time.thread_time), best of repeats",
         "steps": n,
         "repeats": repeats,
         "python": platform.python_version(),
@@ -105,8 +119,8 @@ def main(argv=None) -> int:
 def add_arguments(p) -> None:
     p.add_argument("--json", action="store_true", help="print one JSON object")
     p.add_argument("--mpc", action="store_true", help="also run dlc.laws.fastmpc.bench.mpc_benchmark()")
-    p.add_argument("--duration-s", type=float, default=10.0, help="simulated seconds per timed run (default 10)")
-    p.add_argument("--repeats", type=int, default=5, help="timed runs per figure, best kept (default 5)")
+    p.add_argument("--duration-s", type=float, default=2.0, help="simulated seconds per timed run (default 2)")
+    p.add_argument("--repeats", type=int, default=15, help="interleaved timed runs per figure, best kept (default 15)")
 
 
 def run_cli(args) -> int:

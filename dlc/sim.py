@@ -75,6 +75,24 @@ CMD_FIELDS: tuple[str, ...] = tuple(f.name for f in fields(Commands))
 PILOT_COLUMNS: tuple[str, ...] = tuple(f"pilot_{n}" for n in PILOT_FIELDS)
 CMD_COLUMNS: tuple[str, ...] = tuple(f"cmd_{n}" for n in CMD_FIELDS)
 
+def _measurement_factory():
+    """A constructor ``mk(values) -> Measurement`` about twice as fast as
+    ``Measurement(*values)``: it fills the slots through their descriptors
+    (the frozen dataclass's ``__init__`` goes through ``object.__setattr__``
+    per field). The result is an ordinary, equal, frozen Measurement."""
+    setters = [Measurement.__dict__[n].__set__ for n in MEAS_FIELDS]
+    args = ", ".join(f"_s{i}=_setters[{i}]" for i in range(len(setters)))
+    body = "".join(f"    _s{i}(o, v[{i}])\n" for i in range(len(setters)))
+    src = f"def make_measurement(v, _new=object.__new__, _M=Measurement, {args}):\n    o = _new(_M)\n{body}    return o\n"
+    ns = {"_setters": setters, "Measurement": Measurement}
+    exec(src, ns)  # noqa: S102 - generated from the dataclass field names only
+    return ns["make_measurement"]
+
+
+#: ``make_measurement(values_tuple) -> Measurement`` (fast path of the loop)
+make_measurement = _measurement_factory()
+
+
 #: units of the columns whose names do not end in a unit suffix
 _UNITLESS = {"mach": "-", "weight_on_wheels": "0/1"}
 _UNIT_SUFFIXES = ("_s", "_rad", "_radps", "_mps", "_m", "_pa", "_g", "_norm", "_deg", "_dps", "_n", "_kg", "_hz", "_radps2")
@@ -318,6 +336,7 @@ class Simulator:
         self._merged: tuple = _NONE5
         self._want = (False, False, False)
         self._tel_funcs: list = []
+        self._schedule: tuple = ()
         self._last_pilot = None
         self._pilot_dirty = True
         self._telemetry: dict[str, float] = {}
@@ -528,6 +547,7 @@ class Simulator:
         self._merged = _NONE5
         self._want = (False, False, False)
         self._tel_funcs = [getattr(law, "telemetry", None) for law in laws]
+        self._schedule = tuple(zip(range(len(laws)), laws, periods, self._tel_funcs))
         self._pilot_dirty = True
         self._telemetry = {}
         self._telemetry_keys = [[] for _ in laws]
@@ -580,7 +600,7 @@ class Simulator:
 
     def measurement(self) -> Measurement:
         """The current state as a :class:`Measurement` (SI units, radians)."""
-        return Measurement(*self._meas_values())
+        return make_measurement(self._meas_values())
 
     @property
     def time_s(self) -> float:
@@ -592,8 +612,8 @@ class Simulator:
         changed = False
         held = self._held
         isfinite = math.isfinite
-        for i, law in enumerate(self.laws):
-            if k % self._periods[i]:
+        for i, law, period, tel in self._schedule:
+            if k % period:
                 continue
             cmd = law.update(meas, pilot)
             try:
@@ -609,7 +629,6 @@ class Simulator:
             if t != held[i]:
                 held[i] = t
                 changed = True
-            tel = self._tel_funcs[i]
             if tel is not None:
                 self._record_telemetry(i, law, tel())
         if changed:
@@ -703,7 +722,7 @@ class Simulator:
 
     def step(self) -> Measurement:
         """One 120 Hz step; returns the measurement taken at the start of it."""
-        meas = Measurement(*self._meas_values())
+        meas = make_measurement(self._meas_values())
         pilot = self._pilot_now(meas)
         if self.laws:
             self._laws_update(meas, pilot)
@@ -740,6 +759,7 @@ class Simulator:
         mv = self._meas_values
         pnow = self._pilot_now
         fixed = self._pilot if isinstance(self._pilot, PilotInput) else None
+        mk = make_measurement
         wout = self._write_outputs
         run = self._run
         has_laws = bool(self.laws)
@@ -750,7 +770,7 @@ class Simulator:
         k0 = self._step_index
         for i in range(n):
             vals = mv()
-            meas = Measurement(*vals)
+            meas = mk(vals)
             pilot = fixed if fixed is not None else pnow(meas)
             app(vals)
             if pilot is not last_pilot:

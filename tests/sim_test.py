@@ -286,3 +286,16 @@ def test_flightgear_output_sends_udp_packets():
 def test_bad_flightgear_port(port):
     with pytest.raises(ValueError, match="flightgear_port"):
         Simulator(flightgear_port=port)
+
+
+def test_fast_measurement_constructor_equals_dataclass():
+    import dataclasses
+
+    from dlc.laws.base import Measurement
+    from dlc.sim import MEAS_FIELDS, make_measurement
+
+    v = tuple(0.5 * i for i in range(len(MEAS_FIELDS) - 1)) + (True,)
+    m = make_measurement(v)
+    assert type(m) is Measurement and m == Measurement(*v)
+    with pytest.raises(dataclasses.FrozenInstanceError):
+        m.alpha_rad = 1.0
