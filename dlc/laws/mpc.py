@@ -446,6 +446,10 @@ class MPCLaw:
         ok = st <= STATUS_MAX_ITER and math.isfinite(self.residual)
         if st == STATUS_MAX_ITER and self.residual > self.config.residual_fail:
             ok = False
+        if self._fail_next > 0:
+            self._fail_next -= 1
+            ok = False
+            self.status = "forced_failure"
         u_new = None
         if ok:
             plan = self.solver.plan_u()
@@ -456,11 +460,6 @@ class MPCLaw:
                 self.source = 0
             else:
                 ok = False
-        if self._fail_next > 0:
-            self._fail_next -= 1
-            ok = False
-            u_new = None
-            self.status = "forced_failure"
         if not ok:
             u_new = self._fallback(meas, pilot)
         else:

@@ -34,6 +34,14 @@ class DenseBarrierQP:
         self.H = dense_H(pb)
         zr = np.tile(np.concatenate([ur, xr_t]), pb.N)
         self.g = -2.0 * self.H @ zr
+        # recentred amplitude barrier (solver._recentre): κ cb on every u_j
+        lo, hi = pb.u_min, pb.u_max
+        mg = 0.01 * (hi - lo)
+        uc = np.minimum(np.maximum(np.asarray(ur, float), lo + mg), hi - mg)
+        cb = -(1.0 / (hi - uc) - 1.0 / (uc - lo))
+        w = pb.n + pb.m
+        for j in range(pb.N):
+            self.g[j * w:j * w + pb.m] += kappa * cb
         self.C, self.b = dense_C_b(pb, np.asarray(x0_t, float), np.asarray(w_t, float))
         self.P, self.h = dense_P_h(pb, np.asarray(x0_t, float))
         self.kappa = float(kappa)

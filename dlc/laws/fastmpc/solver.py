@@ -10,7 +10,9 @@ Algorithm (one call of :meth:`FastMPCSolver.solve`, thesis Alg. 3.2):
    the bounds), states simulated, ν = 0;
 2. up to ``kmax`` Newton steps on the barrier problem (3.28) with fixed κ:
    residuals (3.29) ``r_d = 2H(z − z_r) + κ Pᵀ(1/(h − Pz)) + Cᵀν``,
-   ``r_p = Cz − b``; the step solves (3.30);
+   ``r_p = Cz − b``; the step solves (3.30). The amplitude barrier is
+   recentred at the target u_r (a constant linear term, Wills & Heath 2004)
+   so that the barrier causes no steady-state offset;
 3. backtracking line search (Alg. 3.1): the step is first shortened until
    ``h − P(z + sΔz) > 0`` (never leaves the strict interior), then until
    ``‖r(z + sΔz, ν + sΔν)‖ ≤ (1 − α_l s) ‖r(z, ν)‖``;
@@ -93,8 +95,12 @@ def _slacks(Z, x0, lim, N, nx, m, s, d):
 
 
 @njit(cache=True, fastmath=_FM)
-def _residuals(Z, NU, x0, wv, xr, ur, mats, lim, kappa, N, nx, m, s, d, rdu, rdx, rp):
-    """Slacks and residuals (3.29) at (Z, NU); squared norm, or −1 if not strictly feasible."""
+def _residuals(Z, NU, x0, wv, xr, ur, cb, mats, lim, kappa, N, nx, m, s, d, rdu, rdx, rp):
+    """Slacks and residuals (3.29) at (Z, NU); squared norm, or −1 if not strictly feasible.
+
+    ``cb`` (m,) is the recentring term of the amplitude barrier (see
+    :func:`_recentre`), added as κ·cb to every u_j gradient.
+    """
     if not _slacks(Z, x0, lim, N, nx, m, s, d):
         return -1.0
     A = mats[0]
@@ -124,7 +130,7 @@ def _residuals(Z, NU, x0, wv, xr, ur, mats, lim, kappa, N, nx, m, s, d, rdu, rdx
             tot += acc * acc
         # dual residual, u_j rows
         for i in range(m):
-            acc = kappa * (d[j, i] - d[j, m + i] + d[j, 2 * m + i] - d[j, 3 * m + i]) - NU[j, nx + i]
+            acc = kappa * (d[j, i] - d[j, m + i] + d[j, 2 * m + i] - d[j, 3 * m + i] + cb[i]) - NU[j, nx + i]
             for c in range(m):
                 acc += 2.0 * R[i, c] * (Z[j, c] - ur[c])
             for r in range(nx):
@@ -152,6 +158,25 @@ def _residuals(Z, NU, x0, wv, xr, ur, mats, lim, kappa, N, nx, m, s, d, rdu, rdx
             rdx[j, nx + i] = acc
             tot += acc * acc
     return tot
+
+
+@njit(cache=True, fastmath=_FM)
+def _recentre(ur, lim, m, cb):
+    """Recentring of the amplitude barrier at the target u_r (Wills & Heath 2004):
+    cb = −∇(amplitude barrier)(u_r)/κ = −(1/(u_max − u_r) − 1/(u_r − u_min)), with
+    u_r moved 1 % of the range inside the bounds. With it the barrier adds no
+    gradient at the steady state u = u_prev = u_r, so the barrier solution has no
+    steady-state bias (the rate barrier is symmetric there already)."""
+    for i in range(m):
+        lo = lim[0, i]
+        hi = lim[1, i]
+        mg = 0.01 * (hi - lo)
+        u = ur[i]
+        if not (u > lo + mg):
+            u = lo + mg
+        if not (u < hi - mg):
+            u = hi - mg
+        cb[i] = -(1.0 / (hi - u) - 1.0 / (u - lo))
 
 
 @njit(cache=True, fastmath=_FM)
@@ -466,12 +491,14 @@ def fast_mpc_solve(mats, lim, vecs, par, iw, Z, NU, W2, W3, x_k, u_prev, w_k, x_
     pv = W2[17 * N + 1]
     tb = W2[17 * N + 2]
     tx = W2[17 * N + 3]
+    cb = W2[17 * N + 4]
     Pn = W3[0:N]
     K = W3[N:2 * N]
+    _recentre(ur, lim, m, cb)
 
     if not _start(Z, NU, x0, wv, mats, lim, N, nx, m, shift, cold):
         return 0, STATUS_INFEASIBLE_START, math.inf, math.inf
-    r2 = _residuals(Z, NU, x0, wv, xr, ur, mats, lim, kappa, N, nx, m, s, d, rdu, rdx, rp)
+    r2 = _residuals(Z, NU, x0, wv, xr, ur, cb, mats, lim, kappa, N, nx, m, s, d, rdu, rdx, rp)
     if not math.isfinite(r2):
         return 0, STATUS_NONFINITE, math.inf, math.inf
     if r2 < 0.0:
@@ -526,7 +553,7 @@ def fast_mpc_solve(mats, lim, vecs, par, iw, Z, NU, W2, W3, x_k, u_prev, w_k, x_
                 for i in range(n):
                     ZT[j, m + i] = Z[j, m + i] + step * dx[j, i]
                     NUT[j, i] = NU[j, i] + step * dnu[j, i]
-            r2t = _residuals(ZT, NUT, x0, wv, xr, ur, mats, lim, kappa, N, nx, m, ts, td, trdu, trdx, trp)
+            r2t = _residuals(ZT, NUT, x0, wv, xr, ur, cb, mats, lim, kappa, N, nx, m, ts, td, trdu, trdx, trp)
             if r2t >= 0.0 and math.sqrt(r2t) <= (1.0 - alpha * step) * rnorm:
                 accepted = True
                 break
@@ -582,7 +609,9 @@ def newton_direction_kernel(mats, lim, vecs, par, iw, Z, NU, W2, W3, out_dz, out
     dnu = W2[7 * N:8 * N]
     k = W2[8 * N:9 * N]
     pn = W2[9 * N:10 * N]
-    r2 = _residuals(Z, NU, vecs[0], vecs[1], vecs[2], vecs[3], mats, lim, kappa, N, nx, m, s, d, rdu, rdx, rp)
+    cb = W2[17 * N + 4]
+    _recentre(vecs[3], lim, m, cb)
+    r2 = _residuals(Z, NU, vecs[0], vecs[1], vecs[2], vecs[3], cb, mats, lim, kappa, N, nx, m, s, d, rdu, rdx, rp)
     if r2 < 0.0:
         return r2
     if not _newton_direction(d, rdu, rdx, rp, mats, lim, kappa, N, nx, m, du, dx, dnu, W3[0:N], pn, W3[N:2 * N],

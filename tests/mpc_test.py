@@ -1,0 +1,188 @@
+"""Tests of the MPC DLC law (dlc.laws.mpc): Kalman integral action, target,
+fallback, limits, registry, and one closed loop on the nonlinear aircraft."""
+
+import math
+from dataclasses import fields
+
+import numpy as np
+import pytest
+
+from dlc.laws.base import Measurement, PilotInput
+from dlc.laws.mpc import MPCConfig, MPCLaw, design_mpc
+from dlc.linear_model import LinearModel
+
+A2 = np.array([[-0.8378, 0.9704], [3.5242, -0.8461]])
+B2 = np.array([[-0.0191, -0.3236], [3.3765, -6.9129]])
+MODEL = LinearModel(A2, B2, ("alpha_rad", "q_radps"), ("canard_rad", "elevator_rad"))
+ALPHA0 = 0.06
+THETA0 = 0.06
+CANARD0 = 0.0
+ELEV0 = math.radians(-2.0)
+
+
+def _meas(t, x, u, alpha_trim=ALPHA0):
+    f = {fl.name: 0.0 for fl in fields(Measurement)}
+    f.update(t_s=t, alpha_rad=ALPHA0 + x[0], q_radps=x[1], theta_rad=THETA0 + x[2], gamma_rad=x[2] - x[0],
+             alpha_trim_rad=alpha_trim, canard_rad=u[0], elevator_rad=u[1], weight_on_wheels=False,
+             speed_mps=95.0)
+    return Measurement(**f)
+
+
+def _fly(law, n, stick, disturbance=None, plant=None):
+    """Fly ``law`` on its own discrete model (or ``plant`` (A, B)) for n samples.
+
+    stick(k) -> pitch stick; disturbance(k) -> additive state disturbance per sample.
+    Returns arrays of Δγ, Δθ [rad], the commands [rad] and the states.
+    """
+    d = law.design.discrete
+    A, B = (d.A, d.B) if plant is None else plant
+    x = np.zeros(3)
+    u0 = np.array([CANARD0, ELEV0])
+    u = u0.copy()
+    law.reset(_meas(0.0, x, u))
+    g, th, cmds = [], [], []
+    for k in range(n):
+        c = law.update(_meas(k * law.dt_s, x, u), PilotInput(pitch_stick=stick(k)))
+        u = np.array([c.canard_rad, c.elevator_rad])
+        x = A @ x + B @ (u - u0) + (disturbance(k) if disturbance else 0.0)
+        g.append(x[2] - x[0])
+        th.append(x[2])
+        cmds.append(u)
+    return np.array(g), np.array(th), np.array(cmds)
+
+
+def test_offset_free_tracking_with_a_constant_disturbance():
+    law = MPCLaw(MODEL, MPCConfig())
+    dist = np.array([0.0005, 0.003, 0.0])  # constant α and q disturbance per sample
+    g, th, u = _fly(law, 360, lambda k: 1.0 if k >= 15 else 0.0, lambda k: dist if k >= 120 else 0.0)
+    # Δγ reference 3°, Δθ reference 0: reached before the disturbance, and again after it
+    assert abs(math.degrees(g[110]) - 3.0) < 0.05
+    assert abs(math.degrees(th[110])) < 0.05
+    assert abs(math.degrees(g[-1]) - 3.0) < 0.01
+    assert abs(math.degrees(th[-1])) < 0.01
+    # the disturbance estimate took the constant disturbance
+    assert np.allclose(law.xe[3:], dist, atol=1e-6)
+    assert law.fallback_count == 0
+
+
+def test_least_squares_target_is_a_steady_state_on_the_reference():
+    d = design_mpc(MODEL, MPCConfig())
+    dm = d.discrete
+    d_hat = np.array([1e-3, -2e-3, 5e-4])
+    r_gamma, r_theta = math.radians(2.0), 0.0
+    t = d.T_target @ np.concatenate([-d_hat, [r_theta - r_gamma, 0.0, r_theta]])
+    xr, ur = t[:3], t[3:]
+    assert np.allclose(dm.A @ xr + dm.B @ ur + d_hat, xr, atol=1e-6)  # steady state (3.18)
+    assert abs(xr[2] - r_theta) < 1e-5 and abs((xr[2] - xr[0]) - r_gamma) < 1e-5
+
+
+def test_forced_failures_fall_back_to_the_plan_then_lq_and_limits_hold():
+    cfg = MPCConfig()
+    law = MPCLaw(MODEL, cfg)
+    d = law.design.discrete
+    x = np.zeros(3)
+    u0 = np.array([CANARD0, ELEV0])
+    u = u0.copy()
+    law.reset(_meas(0.0, x, u))
+    du_max = math.radians(cfg.rate_dps) * cfg.dt_s
+    sources = []
+    prev = u.copy()
+    for k in range(60):
+        if k == 20:
+            law.force_failures(cfg.horizon + 6)  # longer than the plan: the LQ law must take over
+        c = law.update(_meas(k * law.dt_s, x, u), PilotInput(pitch_stick=1.0 if k >= 10 else 0.0))
+        u = np.array([c.canard_rad, c.elevator_rad])
+        assert np.all(np.isfinite(u))
+        assert np.all(np.abs(u - prev) <= du_max + 1e-12)
+        assert cfg.lower_rad[0] - 1e-12 <= u[0] <= cfg.upper_rad[0] + 1e-12
+        assert cfg.lower_rad[1] - 1e-12 <= u[1] <= cfg.upper_rad[1] + 1e-12
+        sources.append(law.source)
+        prev = u
+        x = d.A @ x + d.B @ (u - u0)
+    assert law.fallback_count == cfg.horizon + 6
+    assert law.plan_fallback_count == cfg.horizon - 1  # moves 1 … N−1 of the last good plan
+    assert law.lq_fallback_count == 7
+    assert sources[20] == 1 and sources[20 + cfg.horizon] == 2
+    assert sources[-1] == 0  # back on the MPC
+    tel = law.telemetry()
+    assert tel["mpc_fallback_count"] == cfg.horizon + 6 and all(math.isfinite(v) for v in tel.values())
+
+
+def test_commands_stay_within_limits_for_wild_stick_and_solver_osqp():
+    for solver in ("fast", "osqp"):
+        cfg = MPCConfig(solver=solver, horizon=4)
+        law = MPCLaw(MODEL, cfg)
+        rng = np.random.default_rng(1)
+        sticks = rng.choice([-1.0, 7.0 / 6.0, 0.0, float("nan"), 5.0], size=90)
+        _g, _t, u = _fly(law, 90, lambda k: sticks[k])
+        du = np.abs(np.diff(u, axis=0))
+        assert np.all(du <= math.radians(cfg.rate_dps) * cfg.dt_s + 1e-12)
+        assert np.all(u >= cfg.lower_rad - 1e-12) and np.all(u <= cfg.upper_rad + 1e-12)
+        assert law.stick.invalid_count > 0 and law.stick.clipped_count > 0
+
+
+def test_model_mismatch_non_finite_measurement_and_rates():
+    law = MPCLaw(MODEL, MPCConfig(rate_hz=60.0, horizon=8))
+    assert law.dt_s == pytest.approx(1 / 60)
+    plant = (law.design.discrete.A * 1.0, law.design.discrete.B * 0.8)  # 20 % less control power
+    g, th, _u = _fly(law, 600, lambda k: -1.0 if k >= 30 else 0.0, plant=plant)
+    assert abs(math.degrees(g[-1]) + 3.0) < 0.02 and abs(math.degrees(th[-1])) < 0.02
+    c0 = law.update(_meas(0.0, np.full(3, np.nan), np.zeros(2)), PilotInput())
+    assert law.invalid_count == 1 and math.isfinite(c0.canard_rad)
+
+
+def test_config_validation_names_the_field():
+    with pytest.raises(ValueError, match="horizon"):
+        MPCConfig(horizon=1)
+    with pytest.raises(ValueError, match="horizon"):
+        MPCConfig(horizon=31)
+    with pytest.raises(ValueError, match="rate_hz"):
+        MPCConfig(rate_hz=50.0)
+    with pytest.raises(ValueError, match="rate_hz"):
+        MPCConfig(rate_hz=240.0)
+    with pytest.raises(ValueError, match="solver"):
+        MPCConfig(solver="cvx")
+    with pytest.raises(ValueError, match="qn"):
+        MPCConfig(qn=(1.0, 1.0))
+    with pytest.raises(ValueError, match="model must be continuous"):
+        MPCLaw(MODEL.discretize(0.01))
+
+
+def test_registry_offers_mpc_and_mpc_osqp():
+    from dlc.laws.registry import law_names
+
+    names = law_names()
+    assert "mpc" in names and "mpc-osqp" in names
+
+
+@pytest.fixture(scope="module")
+def nonlinear_step():
+    """Fly the MPC (+ auto-throttle, lateral) on the JSBSim aircraft: full aft stick
+    (Δγ = +3°, delta mode) from a trimmed γ = 0 at 600 m, 95 m/s."""
+    from dlc.laws.registry import get_law
+    from dlc.sim import InitialConditions, Simulator
+
+    sim = Simulator()
+    ic = InitialConditions(altitude_m=600.0, speed_mps=95.0, gamma_deg=0.0)
+    trim = sim.trim(ic, surfaces="canard0")
+    laws = get_law("mpc")(sim, trim, None)
+    sim.set_laws(laws)
+    sim.set_pilot(lambda m: PilotInput(pitch_stick=1.0 if m.t_s - t0 >= 1.0 else 0.0))
+    t0 = sim.measurement().t_s
+    rec = sim.run(7.0)
+    return rec, laws[0]
+
+
+def test_nonlinear_aircraft_tracks_a_gamma_step_with_small_theta_change(nonlinear_step):
+    rec, law = nonlinear_step
+    t = rec["t_s"] - rec["t_s"][0]
+    g = np.degrees(rec["gamma_rad"] - rec["gamma_rad"][0])
+    th = np.degrees(rec["theta_rad"] - rec["theta_rad"][0])
+    after = t >= 5.0
+    assert np.all(np.abs(g[after] - 3.0) < 0.6), g[after]
+    # DLC: the attitude stays nearly constant while γ moves 3°
+    assert np.max(np.abs(th)) < 1.0
+    # faster than 2.5 s to 63 %
+    i63 = np.argmax(g >= 0.63 * 3.0)
+    assert g[i63] >= 1.89 and t[i63] - 1.0 < 2.5
+    assert law.fallback_count == 0
