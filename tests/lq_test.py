@@ -177,3 +177,14 @@ def test_design_rejects_bad_model():
         design_lq(LinearModel(A, B, ("alpha_rad", "q_radps"), ("a", "b")))
     with pytest.raises(ValueError, match="continuous"):
         design_lq(MODEL.discretize(0.01))
+
+
+def test_bench_lq_update(benchmark):
+    """Cost of one 120 Hz LQ update (benchmark; disabled by default: runs once)."""
+    law = LQLaw(design_lq(MODEL))
+    trim = LinearTrim()
+    m0 = measurement_from_linear(0.0, np.zeros(3), np.array([0.0, trim.elevator_rad]), trim)
+    law.reset(m0)
+    p = PilotInput(pitch_stick=0.5)
+    c = benchmark(law.update, m0, p)
+    assert math.isfinite(c.canard_rad)

@@ -82,7 +82,8 @@ def test_out_of_travel_clipped_and_counted():
 @pytest.mark.parametrize(
     "kw",
     [dict(mode="rate"), dict(delta_forward_deg=1.0), dict(delta_aft_deg=-1.0), dict(delta_aft_deg=float("nan")),
-     dict(delta_hard_stop_deg=2.0), dict(setpoint_rate_dps=0.0), dict(setpoint_rate_dps=50.0)],
+     dict(delta_hard_stop_deg=2.0), dict(setpoint_rate_dps=0.0), dict(setpoint_rate_dps=50.0),
+     dict(setpoint_rate_dps=True)],
 )
 def test_config_validation(kw):
     with pytest.raises(ValueError) as e:
@@ -94,5 +95,7 @@ def test_bad_dt_and_mode():
     m = StickMapper()
     with pytest.raises(ValueError, match="dt_s"):
         m.update(0.0, 0.0)
+    with pytest.raises(ValueError, match="dt_s"):
+        m.update(0.0, True)
     with pytest.raises(ValueError, match="mode"):
         m.set_mode("rate")

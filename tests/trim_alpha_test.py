@@ -1,5 +1,3 @@
-import time
-
 import numpy as np
 import pytest
 
@@ -42,17 +40,28 @@ def test_no_float_drift():
     assert v == pytest.approx(0.1, abs=1e-11)
 
 
-def test_o1_cost_independent_of_window():
-    def cost(w):
+def test_o1_work_per_update(monkeypatch):
+    """O(1) amortised: the only O(window) operation (the exact re-sum) runs
+    once per ``window`` updates, whatever the window (counted, not timed)."""
+    import dlc.laws.trim_alpha as ta
+
+    calls = []
+    real = ta.math.fsum
+
+    def counting_fsum(x):
+        calls.append(len(x))
+        return real(x)
+
+    monkeypatch.setattr(ta.math, "fsum", counting_fsum)
+    for w in (10, 1000):
+        calls.clear()
         avg = MovingAverage(window=w)
         avg.reset(0.0)
-        t0 = time.perf_counter()
-        for k in range(20000):
+        n = 20000
+        for k in range(n):
             avg.update(0.001 * k)
-        return time.perf_counter() - t0
-
-    small, big = min(cost(10) for _ in range(3)), min(cost(100000) for _ in range(3))
-    assert big < 3.0 * small  # a per-update O(window) sum would be ~10^4 times slower
+        assert len(calls) == n // w  # one re-sum per window of updates
+        assert sum(calls) == (n // w) * w  # total re-sum work = n, i.e. O(1) per update
 
 
 def test_nonfinite_is_held_and_counted():

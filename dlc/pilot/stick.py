@@ -69,7 +69,7 @@ class StickConfig:
 
 
 def _check(name, value, lo, hi, text, lo_open=False, hi_open=False):
-    ok = isinstance(value, (int, float)) and math.isfinite(value)
+    ok = isinstance(value, (int, float)) and not isinstance(value, bool) and math.isfinite(value)
     if ok:
         ok = (value > lo if lo_open else value >= lo) and (value < hi if hi_open else value <= hi)
     if not ok:
@@ -157,7 +157,7 @@ class StickMapper:
         pitch_stick : normalised pitch stick (``PilotInput.pitch_stick``), +1 aft soft stop
         dt_s : time since the last update [s] (used in set-point mode), > 0
         """
-        if not (isinstance(dt_s, (int, float)) and math.isfinite(dt_s) and dt_s > 0):
+        if isinstance(dt_s, bool) or not (isinstance(dt_s, (int, float)) and math.isfinite(dt_s) and dt_s > 0):
             raise ValueError(f"dt_s must be a positive finite time step [s], got {dt_s!r}")
         s = self._validate(pitch_stick)
         self.stick = s
