@@ -138,6 +138,8 @@ ENGINE_THRUST_ADMIRE_N = Prop("propulsion/engine/admire-thrust-N", "N", "r", "AD
 ENGINE_MACH_X = Prop("propulsion/engine/admire-mach-x", "-", "r", "Mach of the body-x velocity (engine table input)")
 ENGINE_FUEL_FLOW_ADMIRE_KGPH = Prop("propulsion/engine/admire-fuel-flow-kgph", "kg/h", "r", "ADMIRE table fuel flow")
 ENGINE_FUEL_FLOW_PPS = Prop("propulsion/engine/fuel-flow-rate-pps", "lb/s", "r", "JSBSim engine fuel flow (burns the tanks)")
+PITCH_TRIM_CMD_NORM = Prop("fcs/pitch-trim-cmd-norm", "-1..1", "rw", "pitch trim; sets the FCS pitch integrator while JSBSim trims (docs/fcs.md)")
+DO_SIMPLE_TRIM = Prop("simulation/do_simple_trim", "-", "w", "run JSBSim's own trim (1 = full); raises if it fails")
 
 # --------------------------------------------------------------------------- aero inspection / check mode
 AERO_CM = Prop("aero/admire/Cm", "-", "r", "ADMIRE pitching-moment coefficient about the aerodata reference point")

@@ -3,9 +3,11 @@
   approach_doublet: the approach case (600 m, 95 m/s, level, gear down, nominal
   mass) flown by the conventional ADMIRE law of Systems/admire-fcs.xml, with a
   pitch-stick doublet. Run from the repository root (see the description element).
-  Start: the trim surfaces and throttle of dlc.trim (canard 0, elevons +0.233 deg,
-  throttle 0.2078) are held through the external-law interface for 0.05 s; the law's
-  pitch integrator tracks them, so the hand-back to the conventional law is bumpless.
+
+  Start: JSBSim's own full trim (simulation/do_simple_trim = 1) at t = 0. While it
+  iterates, the law's pitch integrator follows fcs/pitch-trim-cmd-norm (trim-wheel
+  mode of the FCS, docs/fcs.md), so the trim finds alpha, throttle and the law's
+  integrator with the stick centred; the law then holds that trim.
   Doublet: 1 s pull (10 % aft stick), 1 s push (20 % forward), i.e. q command
   +2.28 / -2.28 deg/s (the push side has half the stick-force range), then
   stick centred; the law holds attitude. Throttle fixed (no speed hold).
@@ -14,19 +16,18 @@
   <description>Approach 600 m / 95 m/s, conventional law, pitch doublet. Run from the repository root: jsbsim --root . --script scripts/approach_doublet.xml</description>
   <use aircraft="admire" initialize="approach600"/>
   <run start="0.0" end="30.0" dt="0.00833333333333333">
-    <!-- applied before the initial-condition run -->
-    <property value="0.2078"> fcs/throttle-cmd-norm </property>
+    <!-- applied before the initial-condition run: throttle guess for the trim, gear down -->
+    <property value="0.2"> fcs/throttle-cmd-norm </property>
     <property value="1"> gear/gear-cmd-norm </property>
-    <property value="1"> fcs/ext/pitch-engage </property>
-    <property value="0.0"> fcs/ext/canard-cmd-deg </property>
-    <property value="0.233"> fcs/ext/elevator-cmd-deg </property>
 
-    <event name="hand over to the conventional law">
-      <condition> simulation/sim-time-sec ge 0.05 </condition>
-      <set name="fcs/ext/pitch-engage" value="0"/>
+    <event name="trim">
+      <condition> simulation/sim-time-sec ge 0.0 </condition>
+      <set name="simulation/do_simple_trim" value="1"/>
       <notify>
         <property caption="alpha [deg]">aero/alpha-deg</property>
+        <property caption="canard [deg]">fcs/canard-pos-deg</property>
         <property caption="elevator [deg]">fcs/elevator-pos-deg</property>
+        <property caption="throttle">fcs/throttle-cmd-norm</property>
         <property caption="thrust [lbf]">propulsion/engine/thrust-lbs</property>
       </notify>
     </event>

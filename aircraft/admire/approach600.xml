@@ -1,11 +1,10 @@
 <?xml version="1.0"?>
 <!--
   approach600: initial conditions of the approach case, 600 m ISA, 95 m/s true
-  airspeed, level (gamma 0), wings level, gear down, nominal mass (9100 kg).
-  alpha/theta from dlc.trim (surfaces="canard0", gear down): alpha 6.968 deg,
-  elevons +0.233 deg, canard 0, throttle 0.2078 (thrust 17.0 kN).
-  The surfaces and throttle are set by scripts/approach_doublet.xml (an IC file
-  cannot hold them). Written by hand (fcs helper); see docs/fcs.md.
+  airspeed, level (gamma 0), wings level, nominal mass (9100 kg), engine running.
+  alpha is the starting guess (dlc.trim, canard 0, gear down: 6.968 deg); the
+  script scripts/approach_doublet.xml trims with JSBSim's own trim from here.
+  Written by hand (fcs helper); see docs/fcs.md.
 -->
 <initialize name="approach600">
   <altitude unit="FT"> 1968.504 </altitude>   <!-- 600 m above sea level -->

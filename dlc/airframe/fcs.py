@@ -19,8 +19,9 @@ property is in degrees (``*-deg``). Canard and elevon deflections are
 positive trailing edge down, the rudder positive trailing edge left.
 
 The pitch integrator is an explicit accumulator ``I += dt·İ`` with
-``dt = simulation/dt``: it does not move while JSBSim's integration is
-suspended (trim, ``run_ic``). While ``fcs/ext/pitch-engage`` is 1 it tracks
+``dt = simulation/dt``. While JSBSim's integration is suspended (trim,
+``run_ic``) the pitch stick sets it (trim wheel, see :class:`FcsConfig`).
+While ``fcs/ext/pitch-engage`` is 1 it tracks
 the value that makes the conventional symmetric canard/elevator command equal
 the external one in least squares (bumpless hand-back, no wind-up); on the
 ground (``gear/wow``) it decays with a 1 s time constant.
@@ -82,6 +83,13 @@ class FcsConfig:
         The ADMIRE 28° cannot be held at approach speed: with canard 0 the
         elevons cannot trim beyond α ≈ 26° and the canard share of the control
         selector is too small to help in time (docs/fcs.md).
+    trim_integrator_gain_rad : float
+        While JSBSim's integration is suspended (``simulation/dt`` = 0: JSBSim
+        trim, ``run_ic``) and no external law is engaged, the pitch integrator is
+        set to ``−gain · (fcs/elevator-cmd-norm + fcs/pitch-trim-cmd-norm)``
+        (rad of u_q) and the stick rate command is 0: JSBSim's trim, which moves
+        ``fcs/pitch-trim-cmd-norm``, then trims the law like a trim wheel; in
+        flight the pitch trim is ignored and the integrator keeps its value.
     """
 
     variant: str = "plain"
@@ -91,10 +99,14 @@ class FcsConfig:
     alpha_limiter: str = "soft"
     alpha_limiter_gain_per_s: float = 1.0
     alpha_max_cap_deg: float = 22.0
+    trim_integrator_gain_rad: float = 1.0
 
     def __post_init__(self):
         if self.alpha_limiter not in ("soft", "admire"):
             raise ValueError(f"FcsConfig.alpha_limiter must be 'soft' or 'admire', got {self.alpha_limiter!r}")
+        if not 0.1 <= self.trim_integrator_gain_rad <= 3.0:
+            raise ValueError("FcsConfig.trim_integrator_gain_rad must be in [0.1, 3] rad, "
+                             f"got {self.trim_integrator_gain_rad!r}")
         if not 5.0 <= self.alpha_max_cap_deg <= 30.0:
             raise ValueError(f"FcsConfig.alpha_max_cap_deg must be in [5, 30] deg, got {self.alpha_max_cap_deg!r}")
         if not 0.1 <= self.alpha_limiter_gain_per_s <= 10.0:
@@ -316,7 +328,9 @@ def _longitudinal(cfg: FcsConfig, misc: dict) -> str:
     C = "fcs/conv/"
     out = '  <channel name="longitudinal">\n'
     out += _fn("dalpha", _diff(_p(S + "alpha-rad"), _p(C + "alpha-trim-rad")), C + "dalpha-rad")
-    out += _fn("q-stick", _prod(_p(C + "pitch-stick-force-N"), _v(kq_stick)), C + "q-stick-radps")
+    # no stick rate command while the integration is suspended (trim mode, see the integrator)
+    out += _fn("q-stick", "<ifthen><le>" + _p("simulation/dt") + _v(0.0) + "</le>" + _v(0.0)
+               + _prod(_p(C + "pitch-stick-force-N"), _v(kq_stick)) + "</ifthen>", C + "q-stick-radps")
     # alpha-dot = 0 pitch rate (FCS.md §2.6)
     q_hold = _sum(
         _prod(_sum(_prod(_p(S + "p-radps"), f"<cos>{_p(S + 'alpha-rad')}</cos>"),
@@ -379,12 +393,16 @@ def _longitudinal(cfg: FcsConfig, misc: dict) -> str:
     out += _fn("integrator-target", _diff(target_uq, _p(C + "uq-prop-rad")), C + "integrator-target-rad")
     I = _p(C + "integrator-rad")
     dt = _p("simulation/dt")
+    # priority: external law engaged (track) > integration suspended (JSBSim trim, run_ic:
+    # the pitch stick sets the integrator, like a trim wheel) > on ground (decay) > integrate
     integ = ("<ifthen><ge>" + _p("fcs/ext/pitch-engage") + _v(0.5) + "</ge>"
              + _p(C + "integrator-target-rad")
+             + "<ifthen><le>" + dt + _v(0.0) + "</le>"
+             + _prod(_v(-cfg.trim_integrator_gain_rad), _sum(_p("fcs/elevator-cmd-norm"), _p("fcs/pitch-trim-cmd-norm")))
              + "<ifthen><ge>" + _p("gear/wow") + _v(0.5) + "</ge>"
              + _prod(I, _diff(_v(1.0), "<quotient>" + dt + _v(cfg.integrator_ground_tau_s) + "</quotient>"))
              + _sum(I, _prod(dt, _p(C + "integrator-rate")))
-             + "</ifthen></ifthen>")
+             + "</ifthen></ifthen></ifthen>")
     out += _fn("integrator", integ, C + "integrator-rad")
     out += _fn("uq", _sum(_p(C + "uq-prop-rad"), I), C + "uq-rad")
     out += "  </channel>\n\n"

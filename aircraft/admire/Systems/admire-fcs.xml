@@ -853,7 +853,7 @@
     </fcs_function>
     <fcs_function name="q-stick">
       <function>
-        <product><property>fcs/conv/pitch-stick-force-N</property><value>0.004976003511</value></product>
+        <ifthen><le><property>simulation/dt</property><value>0</value></le><value>0</value><product><property>fcs/conv/pitch-stick-force-N</property><value>0.004976003511</value></product></ifthen>
       </function>
       <output>fcs/conv/q-stick-radps</output>
     </fcs_function>
@@ -931,7 +931,7 @@
     </fcs_function>
     <fcs_function name="integrator">
       <function>
-        <ifthen><ge><property>fcs/ext/pitch-engage</property><value>0.5</value></ge><property>fcs/conv/integrator-target-rad</property><ifthen><ge><property>gear/wow</property><value>0.5</value></ge><product><property>fcs/conv/integrator-rad</property><difference><value>1</value><quotient><property>simulation/dt</property><value>1</value></quotient></difference></product><sum><property>fcs/conv/integrator-rad</property><product><property>simulation/dt</property><property>fcs/conv/integrator-rate</property></product></sum></ifthen></ifthen>
+        <ifthen><ge><property>fcs/ext/pitch-engage</property><value>0.5</value></ge><property>fcs/conv/integrator-target-rad</property><ifthen><le><property>simulation/dt</property><value>0</value></le><product><value>-1</value><sum><property>fcs/elevator-cmd-norm</property><property>fcs/pitch-trim-cmd-norm</property></sum></product><ifthen><ge><property>gear/wow</property><value>0.5</value></ge><product><property>fcs/conv/integrator-rad</property><difference><value>1</value><quotient><property>simulation/dt</property><value>1</value></quotient></difference></product><sum><property>fcs/conv/integrator-rad</property><product><property>simulation/dt</property><property>fcs/conv/integrator-rate</property></product></sum></ifthen></ifthen></ifthen>
       </function>
       <output>fcs/conv/integrator-rad</output>
     </fcs_function>
