@@ -77,7 +77,7 @@ def _law_args(base, mode: str):
 
 
 def run_step(law: str, test: str, *, law_args=None, duration_s: float = DURATION_S, t_step_s: float = T_STEP_S,
-             laws_factory=None):
+             laws_factory=None, ic=None):
     """Fly one step test on the nonlinear aircraft.
 
     Parameters
@@ -88,6 +88,8 @@ def run_step(law: str, test: str, *, law_args=None, duration_s: float = DURATION
     duration_s : run time after the trim [s] (> ``t_step_s`` + 5)
     t_step_s : stick input time [s]
     laws_factory : optional ``factory(sim, trim, args)`` instead of the registry's
+    ic : optional :class:`dlc.sim.InitialConditions` (default: the thesis' case,
+        600 m, 95 m/s, γ 0, gear up, nominal mass)
 
     Returns
     -------
@@ -106,8 +108,9 @@ def run_step(law: str, test: str, *, law_args=None, duration_s: float = DURATION
     mode, stick, hold = STEP_TESTS[test]
     factory = laws_factory if laws_factory is not None else get_law(law)
     sim = Simulator()
-    ic = InitialConditions(altitude_m=600.0, speed_mps=95.0, gamma_deg=0.0, heading_deg=0.0, gear_down=False,
-                           mass_case="nominal")
+    if ic is None:
+        ic = InitialConditions(altitude_m=600.0, speed_mps=95.0, gamma_deg=0.0, heading_deg=0.0, gear_down=False,
+                               mass_case="nominal")
     trim = sim.trim(ic, surfaces="canard0")
     laws = list(factory(sim, trim, _law_args(law_args, mode)))
     sim.set_laws(laws)
