@@ -135,6 +135,28 @@ def test_full_aft_stick_keeps_alpha_below_the_limiter_limit():
     assert r["alpha"].max() > limit_deg - 1.5, "limiter too conservative: alpha stays far below its limit"
 
 
+def test_approach_case_gains_are_scheduled():
+    """Gains at the sensed approach point equal the tables' own M 0.281 / 600 m values (FCS.md §7)."""
+    import json
+
+    f = _fdm()
+    _run(f, 0.5, {})
+    d = paths.source_data_dir() / "fcs_tables"
+    checks = []
+    for fname, props in (("long_qmode_gains", ("kalfa", "kq", "kp", "ki")),
+                         ("lateral_gains", ("fg", "groll", "gari", "gbeta", "dgbeta"))):
+        ref = json.loads((d / f"{fname}.json").read_text())["value_at_M0.281_h600"]
+        checks += [(fcs.schedule_property(k), ref[k]) for k in props]
+    sel = json.loads((d / "control_selector.json").read_text())["value_at_M0.281_h600"]
+    checks += [(fcs.schedule_property("pitch-to-canard"), sel["pitch_to_each_canard"]),
+               (fcs.schedule_property("pitch-to-elevon"), sel["pitch_to_each_elevon"])]
+    u0 = json.loads((d / "trim_inputs_u0.json").read_text())["value_at_M0.281_h600"]
+    checks.append((fcs.schedule_property("u0-elevon-rad"), math.radians(u0["elevon_each_deg"])))
+    for name, want in checks:
+        # the schedule moves with the sensed Mach (0.2811 +- 0.0003 here): 1 % tolerance
+        assert f[name] == pytest.approx(want, rel=0.01), name
+
+
 def test_alpha_trim_output_is_the_x0_schedule():
     f = _fdm()
     # FCS.md §7: 6.62 deg at M 0.281 / 600 m; the sensed Mach at 95 m/s is 0.281

@@ -129,6 +129,12 @@ class FcsConfig:
         return dict(cp=2.0, ci=0.25, nza=0.25, nzq=0.5, nzp=3.0, nzi=0.1, dgb=2.0)
 
 
+def schedule_property(key: str) -> str:
+    """Property of the schedule ``key`` (``"kalfa"``, ``"gbeta"``, ``"pitch-to-canard"``,
+    ``"u0-elevon-rad"`` ...) in the generated system: ``fcs/conv/sched/<key>``."""
+    return f"fcs/conv/sched/{key}"
+
+
 # --------------------------------------------------------------------------- XML helpers
 def _f(x: float) -> str:
     s = f"{x:.10g}"
@@ -286,17 +292,17 @@ def _schedules() -> str:
     out = '  <channel name="schedules">\n'
     for key in ("kalfa", "kq", "kp", "ki"):
         out += _fn(f"sched-{key}", _table2d(qm["axes"]["mach"], qm["axes"]["altitude_m"], qm["tables"][key]),
-                   f"fcs/conv/sched/{key}")
+                   schedule_property(key))
     for key in ("nz_alpha", "nz_q", "nz_p", "nz_i"):
         out += _fn(f"sched-{key}", _table2d(nz["axes"]["mach"], nz["axes"]["altitude_m"], nz["tables"][key]),
-                   f"fcs/conv/sched/{key.replace('_', '-')}")
+                   schedule_property(key.replace("_", "-")))
     for key in ("fg", "groll", "gari", "gbeta", "dgbeta"):
         out += _fn(f"sched-{key}", _table2d(lat["axes"]["mach"], lat["axes"]["altitude_m"], lat["tables"][key]),
-                   f"fcs/conv/sched/{key}")
+                   schedule_property(key))
     out += _fn("sched-qc", _table2d(sel["axes"]["mach"], sel["axes"]["altitude_m"], sel["pitch_to_each_canard"]),
-               "fcs/conv/sched/pitch-to-canard")
+               schedule_property("pitch-to-canard"))
     out += _fn("sched-qe", _table2d(sel["axes"]["mach"], sel["axes"]["altitude_m"], sel["pitch_to_each_elevon"]),
-               "fcs/conv/sched/pitch-to-elevon")
+               schedule_property("pitch-to-elevon"))
     out += _fn("sched-u0-canard", _table2d(u0["axes"]["mach"], u0["axes"]["altitude_m"], u0["tables"]["canard_each"]),
                "fcs/conv/sched/u0-canard-rad")
     out += _fn("sched-u0-elevon", _table2d(u0["axes"]["mach"], u0["axes"]["altitude_m"], u0["tables"]["elevon_each"]),
