@@ -59,6 +59,8 @@ SURFACE_MODES = ("canard0", "blend")
 CANARD_LIMITS_DEG = (-50.0, 25.0)
 ELEVATOR_LIMITS_DEG = (-28.72, 28.72)
 ALPHA_LIMITS_DEG = (-10.0, 30.0)
+#: a flight trim needs this height of the c.g. above the runway [m] (wheels 1.65 m below the c.g.)
+MIN_HEIGHT_AGL_M = 5.0
 
 
 class TrimError(RuntimeError):
@@ -349,6 +351,10 @@ def trim(sim, ic, surfaces: str = "canard0", blend_ratio: float | None = None, a
     ev = _Evaluator(sim, ic)
     with _Frozen(sim):
         sim.set_initial_conditions(ic, alpha_deg=alpha0_deg)
+        agl_m = ic.altitude_m - ic.runway_elevation_m
+        if agl_m < MIN_HEIGHT_AGL_M or any(sim.read(w) > 0.5 for w in P.WOW):
+            raise TrimError(f"{_cond(ic, surfaces)}: the aircraft is {agl_m:g} m above the runway, on or too near "
+                            f"the ground for a flight trim (at least {MIN_HEIGHT_AGL_M:g} m needed)")
         if sim.has(P.SET_RUNNING):
             sim.write(P.SET_RUNNING, -1.0)
         x, thr, thrust, r = _solve(ev, sim, ic, "canard0", 0.0, (alpha0_deg, 1.0), throttle0)

@@ -97,3 +97,8 @@ def test_bad_arguments(sim):
         sim.trim(IC, surfaces="blend", blend_ratio=-1.0)
     with pytest.raises(TypeError, match="InitialConditions"):
         sim.trim({"altitude_m": 600.0})
+
+
+def test_trim_on_the_ground_is_refused(sim):
+    with pytest.raises(TrimError, match="above the runway"):
+        sim.trim(InitialConditions(altitude_m=102.0, runway_elevation_m=100.0, gear_down=True))
