@@ -88,3 +88,39 @@ def test_bad_names(trimmed, kw):
     sim, tp = trimmed
     with pytest.raises(ValueError):
         linearize(sim, tp, **kw)
+
+
+def test_linear_model_predicts_the_nonlinear_doublet_response(trimmed):
+    """An elevator doublet (±0.5°, 0.25 s each) on the JSBSim aircraft vs the
+    discretised model with actuators: α and q agree within 15 % of their peaks."""
+    from dlc.laws.base import Commands
+
+    sim, tp = trimmed
+    model = linearize(sim, tp, actuators=True).discretize(1 / 120)
+    d = math.radians(0.5)
+
+    class Doublet:
+        name, rate_hz = "doublet", 120.0
+
+        def reset(self, meas):
+            self.k = 0
+
+        def update(self, meas, pilot):
+            self.k += 1
+            de = d if self.k <= 30 else (-d if self.k <= 60 else 0.0)
+            return Commands(canard_rad=tp.canard_rad, elevator_rad=tp.elevator_rad + de)
+
+    sim.set_laws([Doublet()])
+    rec = sim.run(1.5)
+    u = rec["cmd_elevator_rad"] - tp.elevator_rad
+    x = np.zeros(model.n_states)
+    lin = []
+    for uk in u:
+        lin.append(x.copy())
+        x = model.A @ x + model.B @ np.array([0.0, uk])
+    lin = np.array(lin)
+    da = rec["alpha_rad"] - tp.alpha_rad
+    q = rec["q_radps"]
+    assert np.max(np.abs(da - lin[:, 0])) < 0.15 * np.max(np.abs(da))
+    assert np.max(np.abs(q - lin[:, 1])) < 0.15 * np.max(np.abs(q))
+    sim.trim(InitialConditions(altitude_m=600.0, speed_mps=95.0, gear_down=False))
