@@ -101,6 +101,18 @@ def test_committed_engine_files_match_generator():
     assert (d / "admire-rm12-nozzle.xml").read_text(encoding="utf-8") == engine.nozzle_xml()
 
 
+def test_missing_engine_table_is_named(tmp_path, monkeypatch):
+    from dlc.airframe import tables
+
+    monkeypatch.setattr(tables, "tables_dir", lambda: tmp_path)
+    tables.load_table.cache_clear()
+    try:
+        with pytest.raises(ValueError, match="THRUST01"):
+            engine.engine_xml()
+    finally:
+        tables.load_table.cache_clear()
+
+
 def test_python_evaluation_rejects_bad_throttle():
     with pytest.raises(ValueError, match="tss"):
         engine.admire_thrust_n(1.2, 600.0, 0.28)

@@ -90,6 +90,12 @@ def test_config_rejects_bad_values(kw):
         fcs.FcsConfig(**kw)
 
 
+def test_missing_fcs_table_is_named(tmp_path, monkeypatch):
+    monkeypatch.setattr(paths, "source_data_dir", lambda: tmp_path)
+    with pytest.raises(FileNotFoundError, match="fcs_misc"):
+        fcs.fcs_xml()
+
+
 def test_variant_a_changes_only_multiplied_gains():
     a, b = fcs.fcs_xml(fcs.FcsConfig(variant="A")), fcs.fcs_xml()
     assert a != b
