@@ -114,7 +114,7 @@ def register(subparsers) -> None:
     p.add_argument("--law", default="conventional",
                    help="control law: conventional (the JSBSim FCS) or a law of the registry (lq, mpc, ...)")
     p.add_argument("--out", default="dlc-out", help="output folder (default ./dlc-out)")
-    p.add_argument("--duration-s", type=float, default=140.0, help="longest run time after the trim [s] (default 140)")
+    p.add_argument("--duration-s", type=float, default=200.0, help="longest run time after the trim [s] (default 200; touchdown ends it earlier)")
     p.add_argument("--surfaces", choices=("canard0", "blend"), default="canard0", help="trim surface relation")
     p.add_argument("--gear-up", action="store_true", help="fly the approach with the gear up")
     p.add_argument("--flightgear-port", type=int, default=None, help="send FlightGear native UDP output to localhost:PORT")
@@ -183,7 +183,7 @@ def summarize(rec, trim, law: str, touchdown_agl_m: float = 0.5) -> dict:
     }
 
 
-def fly(law: str = "conventional", duration_s: float = 140.0, out=None, surfaces: str = "canard0",
+def fly(law: str = "conventional", duration_s: float = 200.0, out=None, surfaces: str = "canard0",
         script: ApproachScript = ApproachScript(), flightgear_port=None, plot: bool = True, args=None):
     """Trim, fly the script, write ``approach.csv``/``approach.png`` into ``out``; return (summary, record)."""
     from dlc.sim import InitialConditions, Simulator
