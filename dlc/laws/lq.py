@@ -357,6 +357,7 @@ class LQLaw:
         self.gamma_ref_rad = 0.0
         self.gamma_ref_eff_rad = 0.0
         self.governor_rad = 0.0
+        self._governor_dir = 0.0
         self.x = np.zeros(3)
 
     # -- Law protocol -------------------------------------------------------
@@ -428,6 +429,9 @@ class LQLaw:
             self.governor_rad = 0.0
             return dgamma_cmd
         dirn = math.copysign(1.0, dgamma_cmd)
+        if dirn != self._governor_dir:  # a reversal starts ungoverned
+            self.governor_rad = 0.0
+            self._governor_dir = dirn
         gain = float(self.design.u_per_gamma[0])
         if gain == 0.0:
             return dgamma_cmd
@@ -452,6 +456,7 @@ class LQLaw:
         return {
             "lq_gamma_ref_rad": float(self.gamma_ref_rad),
             "lq_gamma_ref_governed_rad": float(self.gamma_ref_eff_rad),
+            "lq_governor_rad": float(self.governor_rad),
             "lq_theta_ref_rad": float(self.theta0_rad),
             "lq_canard_unsat_rad": float(self.u_unsat[0]),
             "lq_elevator_unsat_rad": float(self.u_unsat[1]),
