@@ -155,34 +155,35 @@ def test_registry_offers_mpc_and_mpc_osqp():
     assert "mpc" in names and "mpc-osqp" in names
 
 
-@pytest.fixture(scope="module")
-def nonlinear_step():
-    """Fly the MPC (+ auto-throttle, lateral) on the JSBSim aircraft: full aft stick
-    (Δγ = +3°, delta mode) from a trimmed γ = 0 at 600 m, 95 m/s."""
-    from dlc.laws.registry import get_law
+def _nonlinear_step(config=None, stick=1.0):
+    """Fly the MPC (+ auto-throttle, lateral) on the JSBSim aircraft: full stick
+    (Δγ = ±3°, delta mode) at t = 1 s from a trimmed γ = 0 at 600 m, 95 m/s."""
+    from dlc.laws.mpc import make_mpc_laws
     from dlc.sim import InitialConditions, Simulator
 
     sim = Simulator()
     ic = InitialConditions(altitude_m=600.0, speed_mps=95.0, gamma_deg=0.0)
     trim = sim.trim(ic, surfaces="canard0")
-    laws = get_law("mpc")(sim, trim, None)
+    laws = make_mpc_laws(sim, trim, None, config=config)
     sim.set_laws(laws)
-    sim.set_pilot(lambda m: PilotInput(pitch_stick=1.0 if m.t_s - t0 >= 1.0 else 0.0))
     t0 = sim.measurement().t_s
+    sim.set_pilot(lambda m: PilotInput(pitch_stick=stick if m.t_s - t0 >= 1.0 else 0.0))
     rec = sim.run(7.0)
-    return rec, laws[0]
-
-
-def test_nonlinear_aircraft_tracks_a_gamma_step_with_small_theta_change(nonlinear_step):
-    rec, law = nonlinear_step
-    t = rec["t_s"] - rec["t_s"][0]
+    t = rec["t_s"] - t0
     g = np.degrees(rec["gamma_rad"] - rec["gamma_rad"][0])
     th = np.degrees(rec["theta_rad"] - rec["theta_rad"][0])
+    return t, g, th, laws[0]
+
+
+@pytest.mark.parametrize("config, stick", [(None, 1.0), (MPCConfig(rate_hz=120.0, model_actuators=True), -1.0)])
+def test_nonlinear_aircraft_tracks_a_gamma_step_with_small_theta_change(config, stick):
+    t, g, th, law = _nonlinear_step(config, stick)
+    sgn = np.sign(stick)
     after = t >= 5.0
-    assert np.all(np.abs(g[after] - 3.0) < 0.6), g[after]
+    assert np.all(np.abs(g[after] - 3.0 * sgn) < 0.35), g[after]
     # DLC: the attitude stays nearly constant while γ moves 3°
-    assert np.max(np.abs(th)) < 1.0
-    # faster than 2.5 s to 63 %
-    i63 = np.argmax(g >= 0.63 * 3.0)
-    assert g[i63] >= 1.89 and t[i63] - 1.0 < 2.5
+    assert np.max(np.abs(th)) < 0.5
+    # 63 % of the step within 2 s of the stick input
+    i63 = np.argmax(sgn * g >= 0.63 * 3.0)
+    assert sgn * g[i63] >= 1.89 and t[i63] - 1.0 < 2.0
     assert law.fallback_count == 0

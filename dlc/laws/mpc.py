@@ -57,7 +57,7 @@ import numpy as np
 import scipy.linalg
 
 from dlc.laws.base import Commands, Measurement, PilotInput
-from dlc.laws.fastmpc.problem import build_problem
+from dlc.laws.fastmpc.problem import M_THETA_GAMMA, build_problem
 from dlc.laws.fastmpc.solver import STATUS_MAX_ITER, STATUS_NAMES, FastMPCSolver
 from dlc.laws.trim_alpha import DEFAULT_WINDOW, MovingAverage
 from dlc.linear_model import LinearModel
@@ -108,8 +108,18 @@ class MPCConfig:
         failure (fallback), > 0. The dual residual scales with the cost gradient
         (‖r‖ of a few hundred right after a full-stick step at Kmax = 5 is
         normal and its u_0 is good), so only gross failures are caught here
-    qn : Kalman process-noise variances, 6 values for [α, q, θ, d1, d2, d3] (Qn)
-    rn : Kalman measurement-noise variances, 3 values for [α, q, θ] (Rn)
+    qn : Kalman process-noise variances, 6 values for [α, q, θ, d1, d2, d3] (Qn),
+        per sample at 30 Hz; at another rate Qn = qn · (Ts · 30 Hz) (sampled
+        continuous noise). The disturbance variances are small: a fast
+        disturbance estimate destabilises the loop on the nonlinear aircraft
+        (canard near its limit, unmodelled actuator lag); see docs/mpc.md
+    rn : Kalman measurement-noise variances, 3 values for [α, q, θ] (Rn), at
+        30 Hz; at another rate Rn = rn / (Ts · 30 Hz)
+    model_actuators : predict with the first-order actuators too (states
+        [α, q, θ, δc, δe], inputs the commands, surface positions measured);
+        the thesis' model has no actuators (False). Recommended above 30 Hz,
+        where the unmodelled 0.05 s lag is a large part of a sample
+    actuator_tau_s : actuator time constant [s] of that model (interface.md: 0.05)
     target_dyn_weight : least-squares weight of the dynamics rows of the target system
     target_q_weight : least-squares weight of the q_r = 0 row
     solver : ``"fast"`` (hand-written barrier solver) or ``"osqp"``
@@ -135,8 +145,10 @@ class MPCConfig:
     beta_ls: float = 0.5
     reg: float = 1e-6
     residual_fail: float = 1e4
-    qn: tuple = (1e-6, 1e-6, 1e-6, 1e-5, 1e-5, 1e-6)
+    qn: tuple = (1e-6, 1e-6, 1e-6, 1e-8, 1e-8, 1e-9)
     rn: tuple = (1e-6, 1e-6, 1e-6)
+    model_actuators: bool = False
+    actuator_tau_s: float = 0.05
     target_dyn_weight: float = 1e4
     target_q_weight: float = 1e-4
     solver: str = "fast"
@@ -172,6 +184,9 @@ class MPCConfig:
         _finite("residual_fail", self.residual_fail, 0.0, 1e12, lo_open=True)
         _diag("qn", self.qn, 6)
         _diag("rn", self.rn, 3)
+        if not isinstance(self.model_actuators, bool):
+            raise ValueError(f"model_actuators must be a bool, got {self.model_actuators!r}")
+        _finite("actuator_tau_s", self.actuator_tau_s, 0.0, 1.0, lo_open=True)
         _finite("target_dyn_weight", self.target_dyn_weight, 1.0, 1e8)
         _finite("target_q_weight", self.target_q_weight, 0.0, 1e4)
         if self.solver not in SOLVERS:
@@ -240,7 +255,8 @@ class MPCDesign:
 
     Attributes
     ----------
-    model : continuous 3-state model; discrete : its ZOH discretisation at Ts
+    model : continuous 3-state model; discrete : the prediction model (3 states, or
+        5 with the actuators) discretised (ZOH) at Ts
     problem : the QP data (:class:`dlc.laws.fastmpc.problem.MPCProblem`)
     Ae, Be, Ce : the disturbance-augmented model (4.17)
     M_kf : Kalman measurement-update gain (6 × 3); K_kf = Ae M_kf is (4.18)'s gain
@@ -275,25 +291,52 @@ def design_mpc(model: LinearModel, config: MPCConfig | None = None) -> MPCDesign
         raise ValueError(f"config must be an MPCConfig, got {type(cfg).__name__}")
     m3 = prediction_model(model)
     dt = cfg.dt_s
-    dm = m3.discretize(dt)
+    M = M_THETA_GAMMA
+    qn, rn = list(cfg.qn), list(cfg.rn)
+    if cfg.model_actuators:  # x = [α, q, θ, δc, δe], δ̇ = (u − δ)/τ
+        tau = cfg.actuator_tau_s
+        A5 = np.zeros((5, 5))
+        A5[:3, :3] = m3.A
+        A5[:3, 3:] = m3.B
+        A5[3:, 3:] = -np.eye(2) / tau
+        B5 = np.zeros((5, 2))
+        B5[3:, :] = np.eye(2) / tau
+        pm = LinearModel(A5, B5, STATES + ("canard_pos_rad", "elevator_pos_rad"), INPUTS, None,
+                         dict(m3.operating_point))
+        M = np.hstack([M_THETA_GAMMA, np.zeros((2, 2))])
+        qn = qn[:3] + [ACT_QN, ACT_QN] + qn[3:] + [ACT_QN_D, ACT_QN_D]
+        rn = rn + [ACT_RN, ACT_RN]
+    else:
+        pm = m3
+    dm = pm.discretize(dt)
     A, B = dm.A, dm.B
-    nx, m = 3, 2
+    nx, m = A.shape[0], 2
     pb = build_problem(A, B, np.diag([cfg.q_theta, cfg.q_gamma]), np.diag([cfg.r_canard, cfg.r_elevator]),
-                       int(cfg.horizon), dt, cfg.lower_rad, cfg.upper_rad, np.full(2, cfg.rate_radps), reg=cfg.reg)
+                       int(cfg.horizon), dt, cfg.lower_rad, cfg.upper_rad, np.full(2, cfg.rate_radps), M=M,
+                       reg=cfg.reg)
     # Kalman filter on the disturbance-augmented model (4.17), DARE (3.21) with Nn = 0
     Ae = np.block([[A, np.eye(nx)], [np.zeros((nx, nx)), np.eye(nx)]])
     Be = np.vstack([B, np.zeros((nx, m))])
     Ce = np.hstack([np.eye(nx), np.zeros((nx, nx))])
-    Qn = np.diag(cfg.qn)
-    Rn = np.diag(cfg.rn)
+    scale = dt * 30.0  # qn, rn are given at 30 Hz: sampled continuous noise, Qn ∝ Ts, Rn ∝ 1/Ts
+    Qn = np.diag(qn) * scale
+    Rn = np.diag(rn) / scale
     P = scipy.linalg.solve_discrete_are(Ae.T, Ce.T, Qn, Rn)
     M_kf = P @ Ce.T @ np.linalg.inv(Ce @ P @ Ce.T + Rn)
     K_kf = Ae @ M_kf
     # least-squares target (3.18)/(4.11)
-    Ms = np.block([[A - np.eye(nx), B], [np.eye(nx), np.zeros((nx, m))]])
+    Cr = np.zeros((3, nx))
+    Cr[:, :3] = np.eye(3)  # the state reference is on [α, q, θ] only
+    Ms = np.block([[A - np.eye(nx), B], [Cr, np.zeros((3, m))]])
     W = np.diag([cfg.target_dyn_weight] * nx + [1.0, cfg.target_q_weight, 1.0])
     T = np.linalg.pinv(W @ Ms) @ W
     return MPCDesign(m3, dm, pb, Ae, Be, Ce, M_kf, K_kf, T, cfg)
+
+
+#: Kalman variances (at 30 Hz) of the actuator states when ``model_actuators``
+ACT_QN = 1e-6
+ACT_QN_D = 1e-10
+ACT_RN = 1e-6
 
 
 def _make_solver(design: MPCDesign):
@@ -349,16 +392,17 @@ class MPCLaw:
         self._zero()
 
     def _zero(self):
-        self.xe = np.zeros(6)  # [x̂; d̂]
+        self.nx = self.design.discrete.A.shape[0]
+        self.xe = np.zeros(2 * self.nx)  # [x̂; d̂]
         self.u_dev = np.zeros(2)  # applied command, deviation from u0
         self.u0 = np.zeros(2)
         self.theta0_rad = 0.0
         self.gamma0_rad = 0.0
         self.alpha_bias_rad = 0.0
         self.gamma_ref_rad = 0.0
-        self.xr = np.zeros(3)
+        self.xr = np.zeros(self.nx)
         self.ur = np.zeros(2)
-        self.x_meas = np.zeros(3)
+        self.x_meas = np.zeros(self.nx)
         self._plan = np.zeros((self.config.horizon, 2))
         self._plan_next = self.config.horizon  # index of the next unused move (none)
         self.status = "none"
@@ -391,10 +435,11 @@ class MPCLaw:
         self.gamma_ref_rad = float(meas.gamma_rad)
         cfg = self.config
         self.u0 = np.clip(np.array([meas.canard_rad, meas.elevator_rad], dtype=float), cfg.lower_rad, cfg.upper_rad)
-        x = np.array([0.0, meas.q_radps, 0.0])
+        x = np.zeros(self.nx)
+        x[1] = meas.q_radps  # Δα = Δθ = 0, surfaces at u0 (Δδ = 0)
         A = self.design.discrete.A
-        self.xe[:3] = x
-        self.xe[3:] = x - A @ x  # x is a steady state with u = 0
+        self.xe[:self.nx] = x
+        self.xe[self.nx:] = x - A @ x  # x is a steady state with u = 0
         self.x_meas = x
         self.solver.reset()
         self._lq_engaged = False
@@ -415,22 +460,29 @@ class MPCLaw:
         d = self.design
         a_trim = self.alpha_trim.update(meas.alpha_trim_rad)  # holds on NaN
         self.gamma_ref_rad = self.stick.update(pilot.pitch_stick, self.dt_s)
-        y = np.array([meas.alpha_rad - a_trim - self.alpha_bias_rad, meas.q_radps, meas.theta_rad - self.theta0_rad])
+        y = [meas.alpha_rad - a_trim - self.alpha_bias_rad, meas.q_radps, meas.theta_rad - self.theta0_rad]
+        if self.nx == 5:
+            y += [meas.canard_rad - self.u0[0], meas.elevator_rad - self.u0[1]]
+        y = np.array(y)
+        if not np.all(np.isfinite(y)):
+            self.invalid_count += 1
+            return self._commands()
+        nx = self.nx
         self.x_meas = y
         # Kalman: measurement update of the prediction made last sample (4.18)
-        xe = self.xe + d.M_kf @ (y - self.xe[:3])
+        xe = self.xe + d.M_kf @ (y - self.xe[:nx])
         if not np.all(np.isfinite(xe)):
             self.invalid_count += 1
-            xe = np.concatenate([y, np.zeros(3)])
+            xe = np.concatenate([y, np.zeros(nx)])
         self.xe = xe
-        x_hat = xe[:3]
-        d_hat = xe[3:]
+        x_hat = xe[:nx]
+        d_hat = xe[nx:]
         # target (3.18)/(4.11), least squares
         r_theta = 0.0
         r_gamma = self.gamma_ref_rad - self.gamma0_rad
         rhs = np.concatenate([-d_hat, [r_theta - r_gamma, 0.0, r_theta]])
         t = d.T_target @ rhs
-        xr, ur = t[:3], t[3:]
+        xr, ur = t[:nx], t[nx:]
         lo, hi = self._limits_dev()
         # an unreachable target is clipped into the amplitude limits (the QP stays consistent)
         ur = np.clip(ur, lo, hi)
@@ -523,9 +575,9 @@ class MPCLaw:
             "mpc_canard_cmd_rad": float(self.u0[0] + self.u_dev[0]),
             "mpc_elevator_cmd_rad": float(self.u0[1] + self.u_dev[1]),
             "mpc_dalpha_rad": float(self.x_meas[0]),
-            "mpc_dhat_alpha": float(self.xe[3]),
-            "mpc_dhat_q": float(self.xe[4]),
-            "mpc_dhat_theta": float(self.xe[5]),
+            "mpc_dhat_alpha": float(self.xe[self.nx]),
+            "mpc_dhat_q": float(self.xe[self.nx + 1]),
+            "mpc_dhat_theta": float(self.xe[self.nx + 2]),
             "mpc_status": float(STATUS_NAMES.index(self.status)) if self.status in STATUS_NAMES else -1.0,
             "mpc_iterations": float(self.iterations),
             "mpc_residual": float(self.residual),
