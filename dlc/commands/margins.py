@@ -20,6 +20,8 @@ def register(subparsers) -> None:
                               description=__doc__.split("\n\n")[0])
     p.add_argument("--json", action="store_true", help="print the margins as JSON")
     p.add_argument("--plot", metavar="DIR", help="write Nyquist plots per input channel to DIR")
+    p.add_argument("--delay-s", type=float, default=0.0,
+                   help="extra input delay in the loop [s] (1st-order Padé), e.g. 0.0042 for the 120 Hz sample-hold")
     p.add_argument("--reference-model", action="store_true",
                    help="use the BUILDUP §12 reference A, B instead of linearising the aircraft")
     p.set_defaults(func=run)
@@ -55,6 +57,7 @@ def format_report(rep) -> str:
 
     lines = [
         "LQ DLC law, loop broken at the plant input, actuators 1/(0.05 s + 1), saturations omitted",
+        "(loop-at-a-time GM < 0 dB: the loop goes unstable when its gain drops by that much)",
         f"{'':<34}{'ours':>10}{'thesis':>10}{'goal':>8}",
         f"{'multiloop disk gain margin [dB]':<34}{'±' + _f(rep.disk_gain_margin_db):>10}"
         f"{'±' + _f(M.THESIS_DISK_GAIN_MARGIN_DB):>10}{'±' + _f(M.GOAL_DISK_GAIN_MARGIN_DB, 1):>8}",
@@ -78,10 +81,19 @@ def run(args) -> int:
     from dlc.analysis import margins as M
     from dlc.laws.lq import LQConfig, design_lq
 
+    if not (math.isfinite(args.delay_s) and 0.0 <= args.delay_s <= 0.2):
+        print(f"dlc margins: --delay-s must be in [0, 0.2] s, got {args.delay_s}", file=sys.stderr)
+        return 2
     model = reference_model() if args.reference_model else aircraft_model()
     design = design_lq(model, LQConfig())
-    rep = M.margins(design)
+    rep = M.margins(design, delay_s=args.delay_s)
     out = rep.to_dict()
+    out["delay_s"] = args.delay_s
+    # the 120 Hz sample-and-hold costs about half a sample of delay: report it too
+    zoh = M.margins(design, delay_s=args.delay_s + 0.5 / 120.0)
+    out["with_sample_hold"] = {"delay_s": args.delay_s + 0.5 / 120.0,
+                               "disk_gain_margin_db": zoh.disk_gain_margin_db,
+                               "disk_phase_margin_deg": zoh.disk_phase_margin_deg}
     out["model"] = "BUILDUP §12 reference" if args.reference_model else "dlc.linearize of the aircraft"
     if args.plot:
         out["nyquist_plots"] = M.nyquist_plots(design, args.plot)
@@ -89,6 +101,8 @@ def run(args) -> int:
         print(json.dumps(out, indent=2))
     else:
         print(format_report(rep))
+        print(f"with the 120 Hz sample-hold as a {1000 * (args.delay_s + 0.5 / 120.0):.1f} ms delay: "
+              f"±{zoh.disk_gain_margin_db:.2f} dB / {zoh.disk_phase_margin_deg:.2f} deg")
         if args.plot:
             print("wrote " + ", ".join(out["nyquist_plots"]))
     return 0 if rep.closed_loop_stable else 1
