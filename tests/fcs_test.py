@@ -193,6 +193,39 @@ def test_jsbsim_trim_trims_the_conventional_law_and_it_holds():
     assert np.max(np.abs(r["q"])) < math.radians(0.05)
 
 
+def test_ground_mode_rotates_on_the_runway_and_the_climb_out_is_stable():
+    f = jsbsim.FGFDMExec(str(_root()), None)
+    f.set_debug_level(0)
+    assert f.load_model("admire")
+    f[P.IC_TERRAIN_FT.name] = 0.0
+    f[P.IC_H_SL_FT.name] = 1.65 / FT  # wheels on the runway (contacts 1.65 m below the c.g.)
+    f[P.IC_VT_FPS.name] = 0.0
+    f[P.GEAR_CMD_NORM.name] = 1.0
+    f[P.THROTTLE_CMD_NORM.name] = 0.9
+    f.run_ic()
+    f[P.SET_RUNNING.name] = -1
+    liftoff_s = None
+    theta, alpha, q = [], [], []
+    for k in range(int(40 * RATE_HZ)):
+        f.run()
+        v = f[P.VT_FPS.name] * FT
+        h = f[P.H_AGL_FT.name] * FT
+        on_ground = any(f[w.name] > 0.5 for w in P.MAIN_GEAR_WOW)
+        if v > 75.0 and h < 30.0:
+            f[P.ELEVATOR_CMD_NORM.name] = -0.3  # rotate
+        elif h >= 30.0:
+            f[P.ELEVATOR_CMD_NORM.name] = 0.0
+        if liftoff_s is None and not on_ground and v > 50.0:
+            liftoff_s = k / RATE_HZ
+        if liftoff_s is not None and k / RATE_HZ > liftoff_s + 10.0:
+            theta.append(math.degrees(f[P.THETA_RAD.name]))
+            alpha.append(math.degrees(f[P.ALPHA_RAD.name]))
+            q.append(math.degrees(f[P.Q_RADPS.name]))
+    assert liftoff_s is not None and liftoff_s < 20.0, "no rotation / lift-off with aft stick on the runway"
+    assert 5.0 < min(theta) and max(theta) < 45.0
+    assert max(np.abs(q)) < 2.0 and max(alpha) < 15.0  # attitude hold in the climb-out
+
+
 # --------------------------------------------------------------------------- external interface
 def test_external_pitch_command_replaces_the_law_and_limits_still_hold():
     f = _fdm()

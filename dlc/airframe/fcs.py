@@ -24,7 +24,8 @@ The pitch integrator is an explicit accumulator ``I += dt·İ`` with
 While ``fcs/ext/pitch-engage`` is 1 it tracks
 the value that makes the conventional symmetric canard/elevator command equal
 the external one in least squares (bumpless hand-back, no wind-up); on the
-ground (``gear/wow``) it decays with a 1 s time constant.
+ground (``gear/wow``) it follows the stick directly (ground mode, see
+:class:`FcsConfig`).
 """
 
 from __future__ import annotations
@@ -67,8 +68,11 @@ class FcsConfig:
         Transport delay on the conventional law's surface commands, s
         (ADMIRE: 0.02; JSBSim quantises it to whole frames). 0 disables it.
     integrator_ground_tau_s : float
-        Time constant, s, with which the pitch integrator decays to 0 while
-        ``gear/wow`` is set (ADMIRE has no ground logic).
+        Ground mode (``gear/wow``; ADMIRE has no ground logic): the pitch
+        integrator follows the direct-link value ``−trim_integrator_gain_rad ·
+        (stick + pitch trim)`` with this time constant, s (so the stick rotates
+        the aircraft on the runway and touchdown is smooth), and the α feedback
+        and the α-limiter are off (α is meaningless at taxi speed).
     alpha_limiter : str
         ``"soft"`` (default): the pitch-rate command is always limited to
         ``q − α̇ + K·(α_max − α)`` from above and ``q − α̇ + K·(α_min − α)``
@@ -95,7 +99,7 @@ class FcsConfig:
     variant: str = "plain"
     ari_sign: float = 1.0
     computer_delay_s: float = 0.02
-    integrator_ground_tau_s: float = 1.0
+    integrator_ground_tau_s: float = 0.5
     alpha_limiter: str = "soft"
     alpha_limiter_gain_per_s: float = 1.0
     alpha_max_cap_deg: float = 22.0
@@ -333,7 +337,9 @@ def _longitudinal(cfg: FcsConfig, misc: dict) -> str:
     S = "fcs/sens/"
     C = "fcs/conv/"
     out = '  <channel name="longitudinal">\n'
-    out += _fn("dalpha", _diff(_p(S + "alpha-rad"), _p(C + "alpha-trim-rad")), C + "dalpha-rad")
+    wow = "<ge>" + _p("gear/wow") + _v(0.5) + "</ge>"
+    out += _fn("dalpha", "<ifthen>" + wow + _v(0.0) + _diff(_p(S + "alpha-rad"), _p(C + "alpha-trim-rad")) + "</ifthen>",
+               C + "dalpha-rad")
     # no stick rate command while the integration is suspended (trim mode, see the integrator)
     out += _fn("q-stick", "<ifthen><le>" + _p("simulation/dt") + _v(0.0) + "</le>" + _v(0.0)
                + _prod(_p(C + "pitch-stick-force-N"), _v(kq_stick)) + "</ifthen>", C + "q-stick-radps")
@@ -366,7 +372,7 @@ def _longitudinal(cfg: FcsConfig, misc: dict) -> str:
                    C + "q-limit-down-radps")
         lim = ("<max><min>" + _p(C + "q-stick-radps") + _p(C + "q-limit-up-radps") + "</min>"
                + _p(C + "q-limit-down-radps") + "</max>")
-    out += _fn("alpha-limiter", lim, C + "q-cmd-radps")
+    out += _fn("alpha-limiter", "<ifthen>" + wow + _p(C + "q-stick-radps") + lim + "</ifthen>", C + "q-cmd-radps")
     out += _fn("e-q", _diff(_p(C + "q-cmd-radps"), _p(S + "q-radps")), C + "e-q-radps")
     # q mode, eq. FCS.md §2.3: u = -ka*da - kq*q - cp*kp*e_q; Idot = -ci*ki*e_q
     uq_q = "<sum>" + "".join([
@@ -400,13 +406,15 @@ def _longitudinal(cfg: FcsConfig, misc: dict) -> str:
     I = _p(C + "integrator-rad")
     dt = _p("simulation/dt")
     # priority: external law engaged (track) > integration suspended (JSBSim trim, run_ic:
-    # the pitch stick sets the integrator, like a trim wheel) > on ground (decay) > integrate
+    # the pitch stick sets the integrator, like a trim wheel) > on ground (follow the same
+    # direct-link value with a time constant) > integrate
+    direct = _prod(_v(-cfg.trim_integrator_gain_rad), _sum(_p("fcs/elevator-cmd-norm"), _p("fcs/pitch-trim-cmd-norm")))
     integ = ("<ifthen><ge>" + _p("fcs/ext/pitch-engage") + _v(0.5) + "</ge>"
              + _p(C + "integrator-target-rad")
              + "<ifthen><le>" + dt + _v(0.0) + "</le>"
-             + _prod(_v(-cfg.trim_integrator_gain_rad), _sum(_p("fcs/elevator-cmd-norm"), _p("fcs/pitch-trim-cmd-norm")))
-             + "<ifthen><ge>" + _p("gear/wow") + _v(0.5) + "</ge>"
-             + _prod(I, _diff(_v(1.0), "<quotient>" + dt + _v(cfg.integrator_ground_tau_s) + "</quotient>"))
+             + direct
+             + "<ifthen>" + wow
+             + _sum(I, _prod("<quotient>" + dt + _v(cfg.integrator_ground_tau_s) + "</quotient>", _diff(direct, I)))
              + _sum(I, _prod(dt, _p(C + "integrator-rate")))
              + "</ifthen></ifthen></ifthen>")
     out += _fn("integrator", integ, C + "integrator-rad")

@@ -847,7 +847,7 @@
   <channel name="longitudinal">
     <fcs_function name="dalpha">
       <function>
-        <difference><property>fcs/sens/alpha-rad</property><property>fcs/conv/alpha-trim-rad</property></difference>
+        <ifthen><ge><property>gear/wow</property><value>0.5</value></ge><value>0</value><difference><property>fcs/sens/alpha-rad</property><property>fcs/conv/alpha-trim-rad</property></difference></ifthen>
       </function>
       <output>fcs/conv/dalpha-rad</output>
     </fcs_function>
@@ -883,7 +883,7 @@
     </fcs_function>
     <fcs_function name="alpha-limiter">
       <function>
-        <max><min><property>fcs/conv/q-stick-radps</property><property>fcs/conv/q-limit-up-radps</property></min><property>fcs/conv/q-limit-down-radps</property></max>
+        <ifthen><ge><property>gear/wow</property><value>0.5</value></ge><property>fcs/conv/q-stick-radps</property><max><min><property>fcs/conv/q-stick-radps</property><property>fcs/conv/q-limit-up-radps</property></min><property>fcs/conv/q-limit-down-radps</property></max></ifthen>
       </function>
       <output>fcs/conv/q-cmd-radps</output>
     </fcs_function>
@@ -931,7 +931,7 @@
     </fcs_function>
     <fcs_function name="integrator">
       <function>
-        <ifthen><ge><property>fcs/ext/pitch-engage</property><value>0.5</value></ge><property>fcs/conv/integrator-target-rad</property><ifthen><le><property>simulation/dt</property><value>0</value></le><product><value>-1</value><sum><property>fcs/elevator-cmd-norm</property><property>fcs/pitch-trim-cmd-norm</property></sum></product><ifthen><ge><property>gear/wow</property><value>0.5</value></ge><product><property>fcs/conv/integrator-rad</property><difference><value>1</value><quotient><property>simulation/dt</property><value>1</value></quotient></difference></product><sum><property>fcs/conv/integrator-rad</property><product><property>simulation/dt</property><property>fcs/conv/integrator-rate</property></product></sum></ifthen></ifthen></ifthen>
+        <ifthen><ge><property>fcs/ext/pitch-engage</property><value>0.5</value></ge><property>fcs/conv/integrator-target-rad</property><ifthen><le><property>simulation/dt</property><value>0</value></le><product><value>-1</value><sum><property>fcs/elevator-cmd-norm</property><property>fcs/pitch-trim-cmd-norm</property></sum></product><ifthen><ge><property>gear/wow</property><value>0.5</value></ge><sum><property>fcs/conv/integrator-rad</property><product><quotient><property>simulation/dt</property><value>0.5</value></quotient><difference><product><value>-1</value><sum><property>fcs/elevator-cmd-norm</property><property>fcs/pitch-trim-cmd-norm</property></sum></product><property>fcs/conv/integrator-rad</property></difference></product></sum><sum><property>fcs/conv/integrator-rad</property><product><property>simulation/dt</property><property>fcs/conv/integrator-rate</property></product></sum></ifthen></ifthen></ifthen>
       </function>
       <output>fcs/conv/integrator-rad</output>
     </fcs_function>
