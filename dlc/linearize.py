@@ -53,8 +53,8 @@ class _Lin:
     def __init__(self, sim, trim: TrimPoint, settle_steps: int):
         self.sim = sim
         self.trim = trim
-        self.ic = sim.ic
-        self.ev = _Evaluator(sim, sim.ic, settle_steps=settle_steps)
+        self.ic = trim.ic if trim.ic is not None else sim.ic
+        self.ev = _Evaluator(sim, self.ic, settle_steps=settle_steps)
 
     def xdot(self, x: dict, u: dict) -> np.ndarray:
         """[alpha_dot, q_dot, theta_dot, V_dot] at state x, surfaces u (frozen)."""
@@ -111,7 +111,8 @@ def linearize(sim, trim: TrimPoint, states=("alpha_rad", "q_radps", "theta_rad")
     inputs = _check_names(inputs, INPUT_NAMES, "inputs")
     if not isinstance(trim, TrimPoint):
         raise TypeError(f"trim must be a dlc.trim.TrimPoint, got {type(trim).__name__}")
-    if sim.ic is None:
+    ic = trim.ic if trim.ic is not None else sim.ic
+    if ic is None:
         raise ValueError("the simulator has no initial conditions: call sim.trim(ic) first")
     if not (isinstance(settle_steps, int) and 1 <= settle_steps <= 500):
         raise ValueError(f"settle_steps must be an integer in [1, 500], got {settle_steps!r}")
@@ -125,6 +126,7 @@ def linearize(sim, trim: TrimPoint, states=("alpha_rad", "q_radps", "theta_rad")
     A = np.zeros((n, n))
     B = np.zeros((n, m))
     with _Frozen(sim):
+        sim.set_initial_conditions(ic, alpha_deg=trim.alpha_rad / _DEG)  # altitude, mass, gear of the trim
         lin.ev.settle_throttle(trim.throttle_norm)
         for j, s in enumerate(states):
             h = STEPS[s]
@@ -155,14 +157,15 @@ def linearize(sim, trim: TrimPoint, states=("alpha_rad", "q_radps", "theta_rad")
             sim.write(P.AERO_CHECK_SURFACES_ONLY, 0.0)
         sim.write(P.EXT_CANARD_CMD_DEG, trim.canard_rad / _DEG)
         sim.write(P.EXT_ELEVATOR_CMD_DEG, trim.elevator_rad / _DEG)
-        sim.set_initial_conditions(sim.ic, alpha_deg=trim.alpha_rad / _DEG)
+        sim.set_initial_conditions(ic, alpha_deg=trim.alpha_rad / _DEG)
         if not lin.ev.check:
             for _ in range(120):
                 sim.fdm.run()
-    sim.set_initial_conditions(sim.ic, alpha_deg=trim.alpha_rad / _DEG)
+    sim.set_initial_conditions(ic, alpha_deg=trim.alpha_rad / _DEG)
     sim.hold_trim(trim)
     sim.fdm.set_sim_time(t_start_s)  # the frozen evaluation steps do not count as flight time
-    op = dict(trim.as_dict())
+    op = {k: v for k, v in trim.as_dict().items() if k != "ic"}
+    op["ic"] = dict(vars(ic)) if hasattr(ic, "__dict__") else ic
     op["method"] = "central differences, frozen JSBSim state"
     if not actuators:
         return LinearModel(A, B, states, inputs, None, op)

@@ -90,6 +90,8 @@ class TrimPoint:
     heading_rad : true heading
     residual_udot_mps2, residual_wdot_mps2, residual_qdot_radps2 : body
         accelerations left at the trim (with the real actuators)
+    ic : the :class:`dlc.sim.InitialConditions` trimmed at (linearisation
+        and restarts set the aircraft back to it)
     """
 
     alpha_rad: float
@@ -112,6 +114,7 @@ class TrimPoint:
     residual_udot_mps2: float = float("nan")
     residual_wdot_mps2: float = float("nan")
     residual_qdot_radps2: float = float("nan")
+    ic: object = None
 
     @property
     def alpha_deg(self) -> float:
@@ -397,6 +400,7 @@ def trim(sim, ic, surfaces: str = "canard0", blend_ratio: float | None = None, a
         residual_udot_mps2=float(res[0]),
         residual_wdot_mps2=float(res[1]),
         residual_qdot_radps2=float(res[2]),
+        ic=ic,
     )
     sim.hold_trim(tp)
     sim.fdm.set_sim_time(0.0)  # flight time starts at the trim

@@ -124,3 +124,13 @@ def test_linear_model_predicts_the_nonlinear_doublet_response(trimmed):
     assert np.max(np.abs(da - lin[:, 0])) < 0.15 * np.max(np.abs(da))
     assert np.max(np.abs(q - lin[:, 1])) < 0.15 * np.max(np.abs(q))
     sim.trim(InitialConditions(altitude_m=600.0, speed_mps=95.0, gear_down=False))
+
+
+def test_linearize_uses_the_trim_condition_not_the_last_one(trimmed):
+    sim, tp = trimmed
+    ref = linearize(sim, tp)
+    sim.trim(InitialConditions(altitude_m=3000.0, speed_mps=150.0))
+    again = linearize(sim, tp)  # tp is the 600 m / 95 m/s trim
+    np.testing.assert_allclose(again.A, ref.A, rtol=1e-9, atol=1e-12)
+    assert sim.measurement().altitude_m == pytest.approx(600.0, abs=0.01)
+    assert again.operating_point["ic"]["altitude_m"] == 600.0
