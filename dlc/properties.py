@@ -173,6 +173,7 @@ IC_Q = Prop("ic/q-rad_sec", "rad/s", "rw", "initial pitch rate")
 IC_R = Prop("ic/r-rad_sec", "rad/s", "rw", "initial yaw rate")
 SET_RUNNING = Prop("propulsion/set-running", "-", "w", "-1: start every engine running")
 TANK_CONTENTS = tuple(Prop(f"propulsion/tank[{i}]/contents-lbs", "lb", "rw", f"fuel in tank {i}") for i in range(4))
+FUEL_FREEZE = Prop("propulsion/fuel_freeze", "0/1", "w", "1: no fuel burn (constant mass, as ADMIRE)")
 PROPAGATE_ENABLED = Prop("simulation/models/FGPropagate/enabled", "0/1", "rw", "0 freezes the state (trim aids)")
 
 # --------------------------------------------------------------------------- atmosphere / disturbances

@@ -291,6 +291,8 @@ class Simulator:
     Notes
     -----
     JSBSim's console output is suppressed (debug level 0, no output files).
+    The fuel burn is frozen (``propulsion/fuel_freeze``): the mass stays that
+    of the mass case, as in ADMIRE (BUILDUP.md §7).
     """
 
     def __init__(self, root=None, flightgear_port: int | None = None, flightgear_rate_hz: float = 30.0,
@@ -329,6 +331,7 @@ class Simulator:
         self._pm = fdm.get_property_manager()
         self._nodes: dict[str, object] = {}
         self._bind_hot_path()
+        self.write(P.FUEL_FREEZE, 1.0)  # constant mass (ADMIRE does not integrate the fuel burn, BUILDUP §7)
 
         self.laws: list = []
         self._periods: list[int] = []

@@ -299,3 +299,11 @@ def test_fast_measurement_constructor_equals_dataclass():
     assert type(m) is Measurement and m == Measurement(*v)
     with pytest.raises(dataclasses.FrozenInstanceError):
         m.alpha_rad = 1.0
+
+
+def test_mass_is_constant_in_flight(trimmed):
+    sim, tp = trimmed
+    m0 = sim.read(P.MASS_SLUGS)
+    sim.set_pilot(PilotInput(throttle_lever=1.0), use_throttle=True)  # full afterburner burns most fuel
+    sim.run(2.0)
+    assert sim.read(P.MASS_SLUGS) == m0
