@@ -828,5 +828,9 @@ def _check_pilot(p: PilotInput, t_s: float) -> None:
     for name, lo, hi in (("pitch_stick", -1.0, 7.0 / 6.0), ("roll_stick", -1.0, 1.0), ("pedal", -1.0, 1.0),
                          ("throttle_lever", 0.0, 1.0)):
         v = getattr(p, name)
-        if not (isinstance(v, (int, float)) and math.isfinite(v) and lo - 1e-12 <= v <= hi + 1e-12):
+        try:
+            ok = math.isfinite(v) and lo - 1e-12 <= v <= hi + 1e-12
+        except TypeError:
+            ok = False
+        if not ok:
             raise ValueError(f"PilotInput.{name} = {v!r} at t = {t_s:.4f} s is outside the allowed range [{lo:g}, {hi:g}]")
