@@ -12,11 +12,12 @@ LAWS = ("lq", "mpc", "conventional")
 
 
 def short_final(start_m=1200.0):
-    """The quick scenario on a shorter final (≈ 13 s of flight)."""
+    """The quick scenario on a shorter final (≈ 13 s of flight), 3 m/s crosswind,
+    no turbulence (the pipeline test; turbulence is in the slow tests)."""
     sc = load_scenario("landing_quick")
     return sc.replace(initial=sc.initial.__class__(altitude_m=50.0 + start_m * math.tan(math.radians(3.0)),
                                                     speed_mps=95.0, gamma_deg=-3.0, gear_down=True),
-                      duration_s=40.0, seeds=(1,))
+                      duration_s=40.0, seeds=(1,), turbulence=sc.turbulence.__class__())
 
 
 def check_landing(row):
@@ -32,7 +33,7 @@ def check_landing(row):
 
 
 def test_short_approach_every_law():
-    """One fast default test: a short final per law, end to end (≈ 5 s)."""
+    """One fast default test: a short final per law, end to end (≈ 4 s)."""
     sc = short_final()
     for law in LAWS:
         check_landing(runner.run_one(sc, law, 1))
