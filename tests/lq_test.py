@@ -207,3 +207,34 @@ def test_governor_keeps_canard_headroom_and_stability():
     assert r["lq_governor_rad"][-1] > 0
     _, _, r_free = fly(dataclasses.replace(cfg, governor=False, antiwindup=False), t_on=1.0, duration=20.0)
     assert np.max(np.abs(np.degrees(r_free["gamma_rad"] - r_free["gamma_rad"][0]))) > 10.0
+
+
+def test_alpha_trim_is_smoothed_by_the_window():
+    """A 1° jump of the conventional law's α_trim reaches the law only through
+    the moving average: after k samples it has moved by k/window of the jump."""
+    for window in (2000, 50):
+        law = LQLaw(design_lq(MODEL, LQConfig(trim_alpha_window=window)))
+        trim = LinearTrim()
+        m0 = measurement_from_linear(0.0, np.zeros(3), np.array([0.0, trim.elevator_rad]), trim)
+        law.reset(m0)
+        jumped = dataclasses.replace(m0, alpha_trim_rad=m0.alpha_trim_rad + math.radians(1.0))
+        for _ in range(40):
+            law.update(jumped, PilotInput())
+        moved = math.degrees(law.telemetry()["lq_alpha_trim_smooth_rad"] - m0.alpha_trim_rad)
+        assert moved == pytest.approx(40 / window, rel=1e-6)
+
+
+def test_setpoint_to_delta_switch_in_flight_keeps_gamma():
+    cfg = LQConfig(stick=StickConfig(mode="setpoint"))
+    d = design_lq(MODEL, cfg)
+    law = LQLaw(d)
+
+    def pilot(t):
+        if abs(t - 6.0) < 1e-9:
+            law.set_stick_mode("delta")
+        return PilotInput(pitch_stick=-1.0 if 1.0 <= t < 2.0 else 0.0)
+
+    r = simulate_linear(d.model, law, pilot, 12.0)
+    g = np.degrees(r["gamma_rad"] - r["gamma_rad"][0])
+    assert law.stick.mode == "delta"
+    assert g[-1] == pytest.approx(-1.5, abs=0.02)  # 1 s at 1.5 °/s, kept after the switch

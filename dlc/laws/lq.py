@@ -416,6 +416,11 @@ class LQLaw:
         self.u_sat = saturate(u, self.u_sat, self.dt_s, self.config.limits)
         return self._commands()
 
+    def set_stick_mode(self, mode: str) -> None:
+        """Switch the stick mode in flight ("delta" | "setpoint"); set-point →
+        delta keeps the γ just set (:meth:`dlc.pilot.stick.StickMapper.set_mode`)."""
+        self.stick.set_mode(mode)
+
     def _govern(self, dgamma_cmd: float) -> float:
         """Canard-headroom reference governor (our addition, see LQConfig.governor).
 
