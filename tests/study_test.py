@@ -20,14 +20,15 @@ def short_final(start_m=1200.0):
                       duration_s=40.0, seeds=(1,), turbulence=sc.turbulence.__class__())
 
 
-def check_landing(row):
+def check_landing(row, turbulence=True):
     assert row["status"] == "ok", row.get("reason")
     assert row["touchdown"] and row["on_runway"]
     assert abs(row["touchdown_along_m"]) < 150.0
     assert abs(row["touchdown_across_m"]) < 10.0
     assert 2.0 < row["sink_rate_mps"] < 8.0  # no flare: ≈ V sin 3° = 5 m/s
     assert row["gamma_rms_deg"] < 2.0
-    assert row["stick_inputs"] >= 1
+    if turbulence:
+        assert row["stick_inputs"] >= 1  # turbulence makes the pilot work
     tr = row["_trace"]
     assert tr["t_s"][-1] == pytest.approx(row["t_touchdown_s"], abs=0.2)
 
@@ -36,7 +37,7 @@ def test_short_approach_every_law():
     """One fast default test: a short final per law, end to end (≈ 4 s)."""
     sc = short_final()
     for law in LAWS:
-        check_landing(runner.run_one(sc, law, 1))
+        check_landing(runner.run_one(sc, law, 1), turbulence=False)
 
 
 def test_cli_quick_json(tmp_path, capsys):
