@@ -4,6 +4,7 @@ import json
 import subprocess
 import sys
 
+import numpy as np
 import pytest
 
 from dlc import cli
@@ -101,3 +102,28 @@ def test_summary_reports_departure_and_touchdown():
     assert td["touchdown"]["sink_rate_mps"] == pytest.approx(1.0)
     air = summarize(_rec([6.0, 6.0], [30, 29], [0, 0]), tp, "x")
     assert air["status"] == "airborne" and air["touchdown"] is None and air["departed"] is None
+
+
+def test_full_scripted_approach_conventional_touches_down(tmp_path):
+    from dlc.commands.fly import fly
+
+    s, rec = fly(law="conventional", out=tmp_path, plot=False)
+    assert s["status"] == "touchdown"
+    td = s["touchdown"]
+    assert 100.0 < td["t_s"] < 200.0  # 600 m at -3 deg and 95 m/s: about 2 minutes
+    assert 0.0 < td["sink_rate_mps"] < 4.0  # flared
+    gamma_deg = np.degrees(rec["gamma_rad"])
+    t = rec["t_s"] - rec["t_s"][0]
+    glide = (t > 20.0) & (rec["altitude_agl_m"] > 30.0)
+    assert abs(np.mean(gamma_deg[glide]) + 3.0) < 0.3
+    assert np.all(np.abs(rec["speed_mps"][glide] - 95.0) < 5.0)  # the pilot's speed hold
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("law", ["lq", "mpc"])
+def test_full_scripted_approach_dlc_law(tmp_path, law):
+    from dlc.commands.fly import fly
+
+    s, rec = fly(law=law, out=tmp_path, plot=False)
+    assert s["law"] == law and s["status"] == "touchdown"
+    assert s["max_abs_dtheta_deg"] < 2.0  # direct lift: the flight path moves, the attitude hardly
