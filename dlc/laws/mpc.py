@@ -140,7 +140,7 @@ class MPCConfig:
     r_elevator: float = 2.0
     kappa: float = 1e-3
     kmax: int = 5
-    tol: float = 1e-6
+    tol: float = 1e-3
     alpha_ls: float = 0.01
     beta_ls: float = 0.5
     reg: float = 1e-6

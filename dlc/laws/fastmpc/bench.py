@@ -46,10 +46,11 @@ TAU_ACT_S = 0.05
 
 
 def _weights():
+    """Q, R, κ, tol of the law's default configuration."""
     from dlc.laws.mpc import MPCConfig
 
     c = MPCConfig()
-    return np.diag([c.q_theta, c.q_gamma]), np.diag([c.r_canard, c.r_elevator]), c.kappa
+    return np.diag([c.q_theta, c.q_gamma]), np.diag([c.r_canard, c.r_elevator]), c.kappa, c.tol
 
 
 def _reference(t_s):
@@ -160,7 +161,7 @@ def mpc_benchmark(horizons=(5, 8, 20), kmaxes=(3, 5, 10), n_steps=240, repeats=3
     ``ratio_fast_over_osqp`` → ``{"kmax5": {"N5": ...}}``, ``horizon_study``,
     ``setup`` (what was measured).
     """
-    Q, R, kappa_default = _weights()
+    Q, R, kappa_default, tol = _weights()
     kappa = kappa_default if kappa is None else float(kappa)
     dt = 1.0 / 30.0
     cont = LinearModel(A_REF, B_REF, ("alpha_rad", "q_radps", "theta_rad"), ("canard_rad", "elevator_rad"))
@@ -168,7 +169,7 @@ def mpc_benchmark(horizons=(5, 8, 20), kmaxes=(3, 5, 10), n_steps=240, repeats=3
     A, B = dm.A, dm.B
     out = {"solvers": {}, "ratio_fast_over_osqp": {}, "horizon_study": {},
            "setup": {"plant": "BUILDUP §12 linear model + 0.05 s actuators, 56 deg/s, 120 Hz", "rate_hz": 30.0,
-                     "n_problems": n_steps, "timing_repeats": repeats, "kappa": kappa,
+                     "n_problems": n_steps, "timing_repeats": repeats, "kappa": kappa, "tol": tol,
                      "osqp": "eps_abs=eps_rel=1e-6, polishing, warm start (shifted)",
                      "exact": "OSQP eps_abs=eps_rel=1e-10, polishing",
                      "u0_err_unit": "rad", "time_unit": "us per solve, wall clock, called from Python"}}
@@ -191,7 +192,7 @@ def mpc_benchmark(horizons=(5, 8, 20), kmaxes=(3, 5, 10), n_steps=240, repeats=3
                 make = lambda: OSQPBackend(pb, OSQPSettings())  # noqa: E731
             else:
                 km = int(nm.split("kmax")[1])
-                make = lambda km=km: FastMPCSolver(pb, kappa=kappa, kmax=km)  # noqa: E731
+                make = lambda km=km: FastMPCSolver(pb, kappa=kappa, kmax=km, tol=tol)  # noqa: E731
             s = make()
             times, u0 = _time_sequence(s, seq, repeats)
             j, _ = closed_loop(make(), A, B, Q, R, n_steps)
@@ -213,10 +214,10 @@ def mpc_benchmark(horizons=(5, 8, 20), kmaxes=(3, 5, 10), n_steps=240, repeats=3
     study = {}
     for N in study_horizons:
         pb = build_problem(A, B, Q, R, N, dt, U_MIN, U_MAX, RATE)
-        s = FastMPCSolver(pb, kappa=kappa, kmax=5)
+        s = FastMPCSolver(pb, kappa=kappa, kmax=5, tol=tol)
         seq = []
         j, tr = closed_loop(s, A, B, Q, R, n_steps, record=seq)
-        times, _ = _time_sequence(FastMPCSolver(pb, kappa=kappa, kmax=5), seq, repeats)
+        times, _ = _time_sequence(FastMPCSolver(pb, kappa=kappa, kmax=5, tol=tol), seq, repeats)
         g = tr["gamma_rad"]
         step = math.radians(3.0)
         i0, i1 = int(0.5 * 30), int(3.5 * 30)
@@ -235,12 +236,13 @@ def mpc_benchmark(horizons=(5, 8, 20), kmaxes=(3, 5, 10), n_steps=240, repeats=3
 
 def format_table(res: dict) -> str:
     """Markdown table of a :func:`mpc_benchmark` result."""
-    lines = ["| solver | N | median µs | p99 µs | u0 max err [deg] | closed-loop cost +% |",
-             "| --- | --- | --- | --- | --- | --- |"]
+    lines = ["| solver | N | median µs | p99 µs | u0 max err [deg] | u0 median err [deg] | closed-loop cost +% |",
+             "| --- | --- | --- | --- | --- | --- | --- |"]
     for nm, per in res["solvers"].items():
         for key, v in per.items():
             lines.append(f"| {nm} | {key[1:]} | {v['median_us']:.1f} | {v['p99_us']:.1f} | "
-                         f"{math.degrees(v['u0_max_err']):.4f} | {v['closed_loop_cost_increase_pct']:.3f} |")
+                         f"{math.degrees(v['u0_max_err']):.4f} | {math.degrees(v['u0_median_err']):.4f} | "
+                         f"{v['closed_loop_cost_increase_pct']:.3f} |")
     lines.append("")
     lines.append("| Fast/OSQP median | " + " | ".join(res["ratio_fast_over_osqp"]["kmax5"].keys()) + " |")
     lines.append("| --- |" + " --- |" * len(res["ratio_fast_over_osqp"]["kmax5"]))

@@ -245,10 +245,6 @@ def _newton_direction(d, rdu, rdx, rp, mats, lim, kappa, N, nx, m, du, dx, dnu, 
     for i in range(m):
         P[nx + i, nx + i] = 2.0 * eps
     for j in range(N - 1, -1, -1):
-        for i in range(n):
-            pn[j, i] = pv[i]
-            for c in range(n):
-                Pn[j, i, c] = P[i, c]
         # vv = p − P r_p,j
         for i in range(n):
             acc = pv[i]
@@ -353,11 +349,28 @@ def _newton_direction(d, rdu, rdx, rp, mats, lim, kappa, N, nx, m, du, dx, dnu, 
             dx[j, i] = acc
         for i in range(m):
             dx[j, nx + i] = du[j, i] - rp[j, nx + i]
-        for i in range(n):
-            acc = pn[j, i]
-            for c in range(n):
-                acc += Pn[j, i, c] * dx[j, c]
-            dnu[j, i] = -acc
+    # multipliers from the stationarity of the x̃_{j+1} rows, backwards:
+    # Δν_j = −(r_d,x̃_{j+1} + Φ_{j+1} Δ(x̃_{j+1}, u_{j+1}) − Ãᵀ Δν_{j+1})
+    for j in range(N - 1, -1, -1):
+        if j == N - 1:
+            for i in range(nx):
+                acc = rdx[j, i]
+                for c in range(nx):
+                    acc += 2.0 * Qf[i, c] * dx[j, c]
+                dnu[j, i] = -acc
+            for i in range(m):
+                dnu[j, nx + i] = -(rdx[j, nx + i] + 2.0 * eps * dx[j, nx + i])
+        else:
+            for i in range(nx):
+                acc = rdx[j, i]
+                for c in range(nx):
+                    acc += 2.0 * Qx[i, c] * dx[j, c] - A[c, i] * dnu[j + 1, c]
+                dnu[j, i] = -acc
+            for i in range(m):
+                d2 = d[j + 1, 2 * m + i]
+                d3 = d[j + 1, 3 * m + i]
+                h = kappa * (d2 * d2 + d3 * d3)
+                dnu[j, nx + i] = -(rdx[j, nx + i] + (2.0 * eps + h) * dx[j, nx + i] - h * du[j + 1, i])
     return True
 
 
@@ -650,7 +663,7 @@ class FastMPCSolver:
     vecs : (4, n) per-solve data rows x̃_0, w̃, x̃_r, u_r (filled by :meth:`solve`)
     """
 
-    def __init__(self, problem: MPCProblem, kappa: float = 1e-4, kmax: int = 5, tol: float = 1e-6,
+    def __init__(self, problem: MPCProblem, kappa: float = 1e-3, kmax: int = 5, tol: float = 1e-3,
                  alpha_ls: float = 0.01, beta_ls: float = 0.5):
         if not (isinstance(kappa, (int, float)) and math.isfinite(kappa) and kappa > 0):
             raise ValueError(f"kappa must be a finite number > 0, got {kappa!r}")
