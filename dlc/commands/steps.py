@@ -192,6 +192,9 @@ def plot_steps(results: dict, out_dir, law: str) -> list:
             ax = axes[0, j]
             ax.plot(t, np.degrees(r["gamma_rad"]), label="γ")
             ax.axhline(g0 + commanded_change_deg(test), color="k", ls=":", lw=0.8, label="commanded")
+            ref = [k for k in r if k.endswith("gamma_ref_rad")]
+            if ref:  # the law's own γ reference (telemetry), e.g. the set-point ramp
+                ax.plot(t, np.degrees(r[ref[0]]), color="C3", lw=0.8, ls="--", label="law's γ ref")
             ax.set_ylabel("γ [deg]")
             ax.set_title(f"{law}: {test}  (τ {_fmt(m.tau_s)} s)")
             ax.legend(fontsize=8)
@@ -343,7 +346,7 @@ def run(args) -> int:
         paths = plot_steps(results, out, args.law)
         for test, (_m, r) in results.items():
             cols = {k: v for k, v in r.items() if np.ndim(v) == 1}
-            np.savetxt(out / f"steps_{args.law}_{test}.csv", np.column_stack(list(cols.values())), delimiter=",",
+            np.savetxt(out / f"steps_{args.law}_{test}.csv", np.column_stack(list(cols.values())), delimiter=",", fmt="%.7g",
                        header=",".join(cols), comments="")
         (out / f"steps_{args.law}.json").write_text(json.dumps(to_json(results, args.law), indent=2))
         if not args.json:
