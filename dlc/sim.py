@@ -272,6 +272,8 @@ class Record:
 
 _CMD_ATTRS = ("canard_rad", "elevator_rad", "aileron_rad", "rudder_rad", "throttle_norm")
 _NONE5 = (None, None, None, None, None)
+_NAN = float("nan")
+_NAN5 = (_NAN,) * 5
 
 
 class Simulator:
@@ -337,6 +339,7 @@ class Simulator:
         self._periods: list[int] = []
         self._held: list[tuple] = []
         self._merged: tuple = _NONE5
+        self._merged_rec: tuple = _NAN5
         self._want = (False, False, False)
         self._tel_funcs: list = []
         self._schedule: tuple = ()
@@ -502,6 +505,7 @@ class Simulator:
         self.throttle_hold_norm = float(trim.throttle_norm)
         self._held = [_NONE5 for _ in self.laws]
         self._merged = _NONE5
+        self._merged_rec = _NAN5
         self._want = (True, True, True)
         self._step_index = 0
         self._s_ext[0](trim.canard_rad * _RAD2DEG)
@@ -548,6 +552,7 @@ class Simulator:
         self._periods = periods
         self._held = [_NONE5 for _ in laws]
         self._merged = _NONE5
+        self._merged_rec = _NAN5
         self._want = (False, False, False)
         self._tel_funcs = [getattr(law, "telemetry", None) for law in laws]
         self._schedule = tuple(zip(range(len(laws)), laws, periods, self._tel_funcs))
@@ -645,6 +650,9 @@ class Simulator:
                             ml[j] = h[j]
                 m = tuple(ml)
             self._merged = m
+            self._merged_rec = (_NAN if m[0] is None else m[0], _NAN if m[1] is None else m[1],
+                                _NAN if m[2] is None else m[2], _NAN if m[3] is None else m[3],
+                                _NAN if m[4] is None else m[4])
             want = (m[0] is not None or m[1] is not None, m[2] is not None or m[3] is not None, m[4] is not None)
             if want != self._want:
                 self._want = want
@@ -781,7 +789,7 @@ class Simulator:
                 last_pilot = pilot
             papp(ptuple)
             if stop is not None and stop(meas):
-                capp(self._merged)
+                capp(self._merged_rec)
                 if has_tel:
                     tapp(self._telemetry)
                 break
@@ -789,7 +797,7 @@ class Simulator:
                 lu(meas, pilot)
                 if has_tel:
                     tapp(self._telemetry)
-            capp(self._merged)
+            capp(self._merged_rec)
             wout(pilot)
             run()
             self._step_index += 1
@@ -804,9 +812,7 @@ class Simulator:
         Pm = np.array(prow, dtype=float).reshape(-1, len(PILOT_FIELDS))
         for j, n in enumerate(PILOT_COLUMNS):
             cols[n] = Pm[:, j].copy()
-        C = np.array(crow, dtype=object).reshape(-1, len(CMD_FIELDS))
-        C[np.equal(C, None)] = np.nan
-        C = C.astype(float)
+        C = np.array(crow, dtype=float).reshape(-1, len(CMD_FIELDS))
         for j, n in enumerate(CMD_COLUMNS):
             cols[n] = C[:, j].copy()
         if trow:
