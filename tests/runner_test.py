@@ -92,3 +92,19 @@ def test_real_run_one_never_raises_on_a_broken_law(monkeypatch):
 def test_bad_workers_rejected():
     with pytest.raises(ValueError, match="workers"):
         runner.make_executor(-1)
+
+
+@pytest.mark.slow
+def test_dask_cluster_same_code_path(env):
+    """A local Dask cluster through --scheduler: same rows as the local pool."""
+    from distributed import LocalCluster
+
+    out, callfile = env
+    sc = Scenario(name="t", laws=("lq", "mpc"), seeds=(1, 2))
+    with LocalCluster(n_workers=2, threads_per_worker=1, processes=True, dashboard_address=None) as cl:
+        rows = runner.run_study(runner.plan([sc]), out / "dask", scheduler=cl.scheduler_address, run_fn=fake_run,
+                                progress=False)
+    local = runner.run_study(runner.plan([sc]), out / "local", workers=2, run_fn=fake_run, progress=False)
+    strip = lambda rs: [{k: v for k, v in r.items() if k != "wall_s"} for r in rs]  # noqa: E731
+    assert strip(rows) == strip(local) and len(rows) == 4
+    assert sum(r["status"] == "failed" for r in rows) == 1
