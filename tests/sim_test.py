@@ -307,3 +307,18 @@ def test_mass_is_constant_in_flight(trimmed):
     sim.set_pilot(PilotInput(throttle_lever=1.0), use_throttle=True)  # full afterburner burns most fuel
     sim.run(2.0)
     assert sim.read(P.MASS_SLUGS) == m0
+
+
+def test_jsbsim_messages_never_reach_stdout(capfd):
+    probe = socket.socket(socket.AF_INET, socket.SOCK_DGRAM)
+    probe.bind(("127.0.0.1", 0))
+    port = probe.getsockname()[1]
+    probe.close()  # nobody listens: JSBSim reports "connection refused" on every packet
+    s = Simulator(flightgear_port=port, flightgear_rate_hz=60.0)
+    s.trim(IC)
+    s.set_laws([])
+    s.run(0.5)
+    s.close()
+    out, err = capfd.readouterr()
+    assert out == ""
+    assert err.count("\n") <= 3  # rate-limited warnings
