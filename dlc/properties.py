@@ -130,6 +130,7 @@ CONV_ALPHA_MAX_RAD = Prop("fcs/conv/alpha-max-rad", "rad", "r", "upper alpha lim
 CONV_Q_STICK_RADPS = Prop("fcs/conv/q-stick-radps", "rad/s", "r", "pitch-rate command from the stick, before the alpha limiter")
 CONV_P_CMD_RADPS = Prop("fcs/conv/p-cmd-radps", "rad/s", "r", "roll-rate command from the stick")
 CONV_INTEGRATOR_RAD = Prop("fcs/conv/integrator-rad", "rad", "r", "pitch integrator of the conventional law (tracks while pitch-engage)")
+CONV_UQ_RAD = Prop("fcs/conv/uq-rad", "rad", "r", "virtual pitch channel u_q of the conventional law (proportional part + integrator)")
 CANARD_SYM_CMD_DEG = Prop("fcs/canard-sym-cmd-deg", "deg", "r", "symmetric canard command after the external-law mux")
 ELEVATOR_SYM_CMD_DEG = Prop("fcs/elevator-sym-cmd-deg", "deg", "r", "symmetric elevator command after the external-law mux")
 AILERON_POS_DEG = Prop("fcs/aileron-pos-deg", "deg", "r", "differential elevon position, (left - right)/2 of the four elevons")

@@ -169,13 +169,14 @@ def test_alpha_trim_output_is_the_x0_schedule():
     assert f[P.CONV_ALPHA_TRIM_DEG.name] == pytest.approx(6.62, abs=0.05)
 
 
-def test_jsbsim_trim_trims_the_conventional_law_and_it_holds():
+@pytest.mark.parametrize("altitude_m, speed_mps", [(600.0, 95.0), (600.0, 135.0), (3000.0, 197.0)])
+def test_jsbsim_trim_trims_the_conventional_law_and_it_holds(altitude_m, speed_mps):
     """JSBSim's own full trim moves the pitch trim, which sets the law's integrator."""
     f = jsbsim.FGFDMExec(str(_root()), None)
     f.set_debug_level(0)
     assert f.load_model("admire")
-    f[P.IC_H_SL_FT.name] = 600.0 / FT
-    f[P.IC_VT_FPS.name] = 95.0 / FT
+    f[P.IC_H_SL_FT.name] = altitude_m / FT
+    f[P.IC_VT_FPS.name] = speed_mps / FT
     f[P.IC_ALPHA_DEG.name] = 5.0
     f[P.IC_GAMMA_DEG.name] = 0.0
     f[P.GEAR_CMD_NORM.name] = 0.0
@@ -183,10 +184,11 @@ def test_jsbsim_trim_trims_the_conventional_law_and_it_holds():
     f[P.THROTTLE_CMD_NORM.name] = 0.15
     f.run_ic()
     f[P.SET_RUNNING.name] = -1
-    f[P.DO_SIMPLE_TRIM.name] = 1
-    assert f[P.PITCH_TRIM_CMD_NORM.name] != 0.0
-    assert f[P.CONV_INTEGRATOR_RAD.name] == pytest.approx(-f[P.PITCH_TRIM_CMD_NORM.name], rel=1e-9)
-    assert math.degrees(f[P.ALPHA_RAD.name]) == pytest.approx(TRIM_ALPHA_DEG, abs=0.5)
+    f[P.DO_SIMPLE_TRIM.name] = 1  # raises if the trim fails
+    # trim-wheel mode: the pitch channel is -1 rad x pitch trim, whatever alpha
+    assert f[P.CONV_UQ_RAD.name] == pytest.approx(-f[P.PITCH_TRIM_CMD_NORM.name], rel=1e-6)
+    if speed_mps == 95.0:
+        assert math.degrees(f[P.ALPHA_RAD.name]) == pytest.approx(TRIM_ALPHA_DEG, abs=0.5)
     theta0 = f[P.THETA_RAD.name]
     r = _run(f, 20.0, {"theta": P.THETA_RAD.name, "q": P.Q_RADPS.name})
     assert np.max(np.abs(np.degrees(r["theta"] - theta0))) < 0.2

@@ -89,11 +89,13 @@ class FcsConfig:
         selector is too small to help in time (docs/fcs.md).
     trim_integrator_gain_rad : float
         While JSBSim's integration is suspended (``simulation/dt`` = 0: JSBSim
-        trim, ``run_ic``) and no external law is engaged, the pitch integrator is
-        set to ``−gain · (fcs/elevator-cmd-norm + fcs/pitch-trim-cmd-norm)``
-        (rad of u_q) and the stick rate command is 0: JSBSim's trim, which moves
-        ``fcs/pitch-trim-cmd-norm``, then trims the law like a trim wheel; in
-        flight the pitch trim is ignored and the integrator keeps its value.
+        trim, ``run_ic``) and no external law is engaged, the stick rate command
+        is 0 and the pitch integrator is set so that the pitch channel is
+        ``u_q = −gain · (fcs/elevator-cmd-norm + fcs/pitch-trim-cmd-norm)`` (rad)
+        whatever α: JSBSim's trim, which moves ``fcs/pitch-trim-cmd-norm``, then
+        trims the law like a trim wheel, its pitch axis decoupled from α. In flight
+        the pitch trim is ignored; the integrator keeps its value, so the command
+        is continuous when the integration resumes.
     """
 
     variant: str = "plain"
@@ -412,7 +414,7 @@ def _longitudinal(cfg: FcsConfig, misc: dict) -> str:
     integ = ("<ifthen><ge>" + _p("fcs/ext/pitch-engage") + _v(0.5) + "</ge>"
              + _p(C + "integrator-target-rad")
              + "<ifthen><le>" + dt + _v(0.0) + "</le>"
-             + direct
+             + _diff(direct, _p(C + "uq-prop-rad"))  # u_q = direct exactly, decoupled from alpha
              + "<ifthen>" + wow
              + _sum(I, _prod("<quotient>" + dt + _v(cfg.integrator_ground_tau_s) + "</quotient>", _diff(direct, I)))
              + _sum(I, _prod(dt, _p(C + "integrator-rate")))
@@ -434,7 +436,11 @@ def _lateral(cfg: FcsConfig, misc: dict) -> str:
     out += _fn("p-cmd", _prod(_p(C + "roll-stick-force-N"), _v(kp_stick)), C + "p-cmd-radps")
     out += (f'    <lag_filter name="p-ref">\n      <input>{C}p-cmd-radps</input>\n      <c1>{_f(1.0 / tau)}</c1>\n'
             f"      <output>{C}p-ref-radps</output>\n    </lag_filter>\n")
-    out += _fn("up", _diff(_prod(_p(C + "sched/groll"), _diff(_p(C + "p-ref-radps"), _p(S + "p-radps"))),
+    # while the integration is suspended (JSBSim trim) the filters are bypassed: no memory across iterations
+    susp = "<le>" + _p("simulation/dt") + _v(0.0) + "</le>"
+    out += _fn("p-ref-eff", "<ifthen>" + susp + _p(C + "p-cmd-radps") + _p(C + "p-ref-radps") + "</ifthen>",
+               C + "p-ref-eff-radps")
+    out += _fn("up", _diff(_prod(_p(C + "sched/groll"), _diff(_p(C + "p-ref-eff-radps"), _p(S + "p-radps"))),
                            _prod(_p(C + "sched/fg"), _p(C + "p-cmd-radps"))), C + "up-rad")
     out += _fn("beta-cmd", _table1d(pd["table_N"], [math.radians(b) for b in pd["beta_cmd_deg"]], C + "pedal-force-N"),
                C + "beta-cmd-rad")
@@ -446,7 +452,8 @@ def _lateral(cfg: FcsConfig, misc: dict) -> str:
     out += (f'    <washout_filter name="beta-dot-wo">\n      <input>{C}beta-dot-est-radps</input>\n      <c1>0.2</c1>\n'
             f"      <output>{C}beta-dot-wo-radps</output>\n    </washout_filter>\n")
     ub = _sum(_prod(_p(C + "sched/gbeta"), _diff(_p(C + "beta-cmd-rad"), _p(S + "beta-rad"))),
-              _prod(_v(-m["dgb"]), _p(C + "sched/dgbeta"), _p(C + "beta-dot-wo-radps")),
+              _prod(_v(-m["dgb"]), _p(C + "sched/dgbeta"),
+                    "<ifthen>" + susp + _v(0.0) + _p(C + "beta-dot-wo-radps") + "</ifthen>"),
               _prod(_v(cfg.ari_sign), _p(C + "sched/gari"), _p(C + "up-rad")))
     out += _fn("ubeta", ub, C + "ubeta-rad")
     out += "  </channel>\n\n"
@@ -476,7 +483,10 @@ def _mux() -> str:
     out = '  <channel name="mux">\n'
     for n, eng in (("canard", "pitch"), ("elevator", "pitch"), ("aileron", "lateral"), ("rudder", "lateral")):
         body = ("<ifthen><ge>" + _p(f"fcs/ext/{eng}-engage") + _v(0.5) + "</ge>"
-                + _p(f"fcs/ext/{n}-cmd-deg") + _p(f"{C}{n}-cmd-delayed-deg") + "</ifthen>")
+                + _p(f"fcs/ext/{n}-cmd-deg")
+                # the computer delay is bypassed while the integration is suspended (trim)
+                + "<ifthen><le>" + _p("simulation/dt") + _v(0.0) + "</le>" + _p(f"{C}{n}-cmd-deg")
+                + _p(f"{C}{n}-cmd-delayed-deg") + "</ifthen></ifthen>")
         out += _fn(f"mux-{n}", body, f"fcs/{n}-sym-cmd-deg" if n in ("canard", "elevator") else f"fcs/{n}-diff-cmd-deg")
     # per-surface commands (FCS.md §2.8, §3: left elevons +u_p/2, right -u_p/2)
     out += _fn("cmd-canard-left", _p("fcs/canard-sym-cmd-deg"), "fcs/canard-left-cmd-deg")

@@ -931,7 +931,7 @@
     </fcs_function>
     <fcs_function name="integrator">
       <function>
-        <ifthen><ge><property>fcs/ext/pitch-engage</property><value>0.5</value></ge><property>fcs/conv/integrator-target-rad</property><ifthen><le><property>simulation/dt</property><value>0</value></le><product><value>-1</value><sum><property>fcs/elevator-cmd-norm</property><property>fcs/pitch-trim-cmd-norm</property></sum></product><ifthen><ge><property>gear/wow</property><value>0.5</value></ge><sum><property>fcs/conv/integrator-rad</property><product><quotient><property>simulation/dt</property><value>0.5</value></quotient><difference><product><value>-1</value><sum><property>fcs/elevator-cmd-norm</property><property>fcs/pitch-trim-cmd-norm</property></sum></product><property>fcs/conv/integrator-rad</property></difference></product></sum><sum><property>fcs/conv/integrator-rad</property><product><property>simulation/dt</property><property>fcs/conv/integrator-rate</property></product></sum></ifthen></ifthen></ifthen>
+        <ifthen><ge><property>fcs/ext/pitch-engage</property><value>0.5</value></ge><property>fcs/conv/integrator-target-rad</property><ifthen><le><property>simulation/dt</property><value>0</value></le><difference><product><value>-1</value><sum><property>fcs/elevator-cmd-norm</property><property>fcs/pitch-trim-cmd-norm</property></sum></product><property>fcs/conv/uq-prop-rad</property></difference><ifthen><ge><property>gear/wow</property><value>0.5</value></ge><sum><property>fcs/conv/integrator-rad</property><product><quotient><property>simulation/dt</property><value>0.5</value></quotient><difference><product><value>-1</value><sum><property>fcs/elevator-cmd-norm</property><property>fcs/pitch-trim-cmd-norm</property></sum></product><property>fcs/conv/integrator-rad</property></difference></product></sum><sum><property>fcs/conv/integrator-rad</property><product><property>simulation/dt</property><property>fcs/conv/integrator-rate</property></product></sum></ifthen></ifthen></ifthen>
       </function>
       <output>fcs/conv/integrator-rad</output>
     </fcs_function>
@@ -955,9 +955,15 @@
       <c1>4</c1>
       <output>fcs/conv/p-ref-radps</output>
     </lag_filter>
+    <fcs_function name="p-ref-eff">
+      <function>
+        <ifthen><le><property>simulation/dt</property><value>0</value></le><property>fcs/conv/p-cmd-radps</property><property>fcs/conv/p-ref-radps</property></ifthen>
+      </function>
+      <output>fcs/conv/p-ref-eff-radps</output>
+    </fcs_function>
     <fcs_function name="up">
       <function>
-        <difference><product><property>fcs/conv/sched/groll</property><difference><property>fcs/conv/p-ref-radps</property><property>fcs/sens/p-radps</property></difference></product><product><property>fcs/conv/sched/fg</property><property>fcs/conv/p-cmd-radps</property></product></difference>
+        <difference><product><property>fcs/conv/sched/groll</property><difference><property>fcs/conv/p-ref-eff-radps</property><property>fcs/sens/p-radps</property></difference></product><product><property>fcs/conv/sched/fg</property><property>fcs/conv/p-cmd-radps</property></product></difference>
       </function>
       <output>fcs/conv/up-rad</output>
     </fcs_function>
@@ -987,7 +993,7 @@
     </washout_filter>
     <fcs_function name="ubeta">
       <function>
-        <sum><product><property>fcs/conv/sched/gbeta</property><difference><property>fcs/conv/beta-cmd-rad</property><property>fcs/sens/beta-rad</property></difference></product><product><value>-1</value><property>fcs/conv/sched/dgbeta</property><property>fcs/conv/beta-dot-wo-radps</property></product><product><value>1</value><property>fcs/conv/sched/gari</property><property>fcs/conv/up-rad</property></product></sum>
+        <sum><product><property>fcs/conv/sched/gbeta</property><difference><property>fcs/conv/beta-cmd-rad</property><property>fcs/sens/beta-rad</property></difference></product><product><value>-1</value><property>fcs/conv/sched/dgbeta</property><ifthen><le><property>simulation/dt</property><value>0</value></le><value>0</value><property>fcs/conv/beta-dot-wo-radps</property></ifthen></product><product><value>1</value><property>fcs/conv/sched/gari</property><property>fcs/conv/up-rad</property></product></sum>
       </function>
       <output>fcs/conv/ubeta-rad</output>
     </fcs_function>
@@ -1047,25 +1053,25 @@
   <channel name="mux">
     <fcs_function name="mux-canard">
       <function>
-        <ifthen><ge><property>fcs/ext/pitch-engage</property><value>0.5</value></ge><property>fcs/ext/canard-cmd-deg</property><property>fcs/conv/canard-cmd-delayed-deg</property></ifthen>
+        <ifthen><ge><property>fcs/ext/pitch-engage</property><value>0.5</value></ge><property>fcs/ext/canard-cmd-deg</property><ifthen><le><property>simulation/dt</property><value>0</value></le><property>fcs/conv/canard-cmd-deg</property><property>fcs/conv/canard-cmd-delayed-deg</property></ifthen></ifthen>
       </function>
       <output>fcs/canard-sym-cmd-deg</output>
     </fcs_function>
     <fcs_function name="mux-elevator">
       <function>
-        <ifthen><ge><property>fcs/ext/pitch-engage</property><value>0.5</value></ge><property>fcs/ext/elevator-cmd-deg</property><property>fcs/conv/elevator-cmd-delayed-deg</property></ifthen>
+        <ifthen><ge><property>fcs/ext/pitch-engage</property><value>0.5</value></ge><property>fcs/ext/elevator-cmd-deg</property><ifthen><le><property>simulation/dt</property><value>0</value></le><property>fcs/conv/elevator-cmd-deg</property><property>fcs/conv/elevator-cmd-delayed-deg</property></ifthen></ifthen>
       </function>
       <output>fcs/elevator-sym-cmd-deg</output>
     </fcs_function>
     <fcs_function name="mux-aileron">
       <function>
-        <ifthen><ge><property>fcs/ext/lateral-engage</property><value>0.5</value></ge><property>fcs/ext/aileron-cmd-deg</property><property>fcs/conv/aileron-cmd-delayed-deg</property></ifthen>
+        <ifthen><ge><property>fcs/ext/lateral-engage</property><value>0.5</value></ge><property>fcs/ext/aileron-cmd-deg</property><ifthen><le><property>simulation/dt</property><value>0</value></le><property>fcs/conv/aileron-cmd-deg</property><property>fcs/conv/aileron-cmd-delayed-deg</property></ifthen></ifthen>
       </function>
       <output>fcs/aileron-diff-cmd-deg</output>
     </fcs_function>
     <fcs_function name="mux-rudder">
       <function>
-        <ifthen><ge><property>fcs/ext/lateral-engage</property><value>0.5</value></ge><property>fcs/ext/rudder-cmd-deg</property><property>fcs/conv/rudder-cmd-delayed-deg</property></ifthen>
+        <ifthen><ge><property>fcs/ext/lateral-engage</property><value>0.5</value></ge><property>fcs/ext/rudder-cmd-deg</property><ifthen><le><property>simulation/dt</property><value>0</value></le><property>fcs/conv/rudder-cmd-deg</property><property>fcs/conv/rudder-cmd-delayed-deg</property></ifthen></ifthen>
       </function>
       <output>fcs/rudder-diff-cmd-deg</output>
     </fcs_function>
