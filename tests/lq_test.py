@@ -191,18 +191,19 @@ def test_bench_lq_update(benchmark):
 
 
 def test_governor_keeps_canard_headroom_and_stability():
-    """Canard limited to ±18° (the full-aft step needs about 22°): with the
-    governor the canard stays off its limit after the transient, the loop
-    stays stable, and γ settles below the commanded 3° (θ held); without the
-    governor and anti-windup the same step diverges on this unstable airframe."""
-    lim = SurfaceLimits(canard_min_deg=-18.0, canard_max_deg=18.0)
+    """Canard limited to ±14° (the full-aft step needs 17° in steady state
+    and 22° in the transient): with the governor the canard stays off its
+    limit after the transient, the loop stays stable, and γ settles below the
+    commanded 3° (θ held); without the governor and anti-windup the same step
+    diverges on this unstable airframe."""
+    lim = SurfaceLimits(canard_min_deg=-14.0, canard_max_deg=14.0)
     cfg = LQConfig(limits=lim)
     _, law, r = fly(cfg, t_on=1.0, duration=20.0)
     t = r["t_s"]
     late = t > 6.0
-    assert np.max(r["lq_canard_unsat_rad"][late]) < math.radians(18.0)
+    assert np.max(r["lq_canard_unsat_rad"][late]) < math.radians(14.0)
     g = np.degrees(r["gamma_rad"] - r["gamma_rad"][0])
-    assert 1.0 < g[-1] < 3.0
+    assert 1.0 < g[-1] < 2.9
     assert np.max(np.abs(np.degrees(r["theta_rad"] - r["theta_rad"][0]))[late]) < 0.5
     assert r["lq_governor_rad"][-1] > 0
     _, _, r_free = fly(dataclasses.replace(cfg, governor=False, antiwindup=False), t_on=1.0, duration=20.0)

@@ -147,8 +147,8 @@ class LQConfig:
     antiwindup: bool = True
     kaw_per_s: float = 10.0
     governor: bool = True
-    canard_headroom_deg: float = 2.0
-    governor_per_s: float = 3.0
+    canard_headroom_deg: float = 1.0
+    governor_per_s: float = 10.0
     rate_hz: float = 120.0
     trim_alpha_window: int = DEFAULT_WINDOW
     stick: StickConfig = field(default_factory=StickConfig)
