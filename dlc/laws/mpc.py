@@ -411,6 +411,13 @@ class MPCLaw:
         self.solve_us = 0.0
         self.source = 0  # 0 mpc, 1 shifted plan, 2 lq, 3 hold
 
+    def set_stick_mode(self, mode: str) -> None:
+        """Switch the stick mode in flight ("delta" | "setpoint"); set-point →
+        delta keeps the γ just set (:meth:`dlc.pilot.stick.StickMapper.set_mode`)."""
+        self.stick.set_mode(mode)
+        if self._lq not in (None, False):
+            self._lq.stick.set_mode(mode)
+
     def force_failures(self, count: int) -> None:
         """Test hook: treat the next ``count`` solves as failed."""
         if isinstance(count, bool) or not isinstance(count, int) or count < 0:
@@ -538,6 +545,11 @@ class MPCLaw:
             lq = self._lq_law()
             if not self._lq_engaged:
                 lq.reset(meas)
+                # the pilot's reference carries over (mode, γ set in set-point mode)
+                lq.stick.mode = self.stick.mode
+                lq.stick.gamma_base_rad = self.stick.gamma_base_rad
+                lq.stick.gamma_ref_rad = self.stick.gamma_ref_rad
+                lq.stick.stick = self.stick.stick
                 self._lq_engaged = True
             cmd = lq.update(meas, pilot)
             u = np.array([cmd.canard_rad, cmd.elevator_rad]) - self.u0
