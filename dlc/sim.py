@@ -14,8 +14,11 @@ step (:meth:`Simulator.step`) is
    :meth:`Commands.merged`;
 4. engage the external-law interface of ``docs/interface.md`` for the
    channels that are commanded (pitch: canard/elevator; lateral:
-   aileron/rudder; throttle) and write the commands in degrees; write the
-   pilot inceptors (they feed the conventional law, which runs in parallel);
+   aileron/rudder; throttle) and write the commands in degrees; a channel
+   of an engaged group that no law commands (e.g. the canard when a law
+   commands only the elevator) is held where its surface was at the
+   engagement; write the pilot inceptors (they feed the conventional law,
+   which runs in parallel);
 5. ``fdm.run()`` (one JSBSim step of 1/120 s).
 
 With no laws (``set_laws([])``, the default) the external interface is
