@@ -11,6 +11,7 @@ from __future__ import annotations
 import math
 import shutil
 import subprocess
+import sys
 from pathlib import Path
 
 import numpy as np
@@ -100,6 +101,27 @@ def test_variant_a_changes_only_multiplied_gains():
     a, b = fcs.fcs_xml(fcs.FcsConfig(variant="A")), fcs.fcs_xml()
     assert a != b
     assert a.count("\n") == b.count("\n")
+
+
+@pytest.mark.parametrize("config", [fcs.FcsConfig(variant="A", ari_sign=-1.0), fcs.FcsConfig(alpha_limiter="admire"),
+                                    fcs.FcsConfig(computer_delay_s=0.0)], ids=["variant-A", "admire-limiter", "no-delay"])
+def test_other_configurations_load_and_fly(tmp_path, monkeypatch, config):
+    src = _root() / "aircraft" / "admire"
+    dst = tmp_path / "aircraft" / "admire"
+    for sub in ("Systems", "Engines"):
+        shutil.copytree(src / sub, dst / sub)
+    shutil.copy(src / "admire.xml", dst / "admire.xml")
+    fcs.write(dst, config)
+    monkeypatch.setattr(sys.modules[__name__], "_root", lambda: tmp_path)
+    f = _fdm()
+    theta0 = f[P.THETA_RAD.name]
+    f[P.ELEVATOR_CMD_NORM.name] = -0.1
+    r = _run(f, 4.0, {"q": P.Q_RADPS.name, "qc": P.CONV_Q_CMD_RADPS.name})
+    assert r["q"][-1] == pytest.approx(r["qc"][-1], rel=0.1)
+    f[P.ELEVATOR_CMD_NORM.name] = 0.0
+    r = _run(f, 6.0, {"q": P.Q_RADPS.name, "theta": P.THETA_RAD.name})
+    assert np.max(np.abs(r["q"][-RATE_HZ:])) < math.radians(0.2)
+    assert math.degrees(r["theta"][-1] - theta0) > 3.0  # the step pitched the aircraft up and it holds
 
 
 # --------------------------------------------------------------------------- conventional law
