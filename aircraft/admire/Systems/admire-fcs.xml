@@ -12,6 +12,12 @@
   commands by fcs/ext/canard-cmd-deg / fcs/ext/elevator-cmd-deg ahead of the
   actuators (limits still apply); likewise lateral-engage and throttle-engage.
   While pitch-engage = 1 the law's integrator tracks the external command.
+  Decisions beyond ADMIRE (docs/fcs.md): soft alpha limiter capped at 22 deg
+  (ADMIRE's 28 deg hard switch lets the aircraft depart at approach speed);
+  trim mode while simulation/dt = 0 (JSBSim trim moves fcs/pitch-trim-cmd-norm,
+  which sets the pitch channel); ground mode on gear/wow (stick -> integrator
+  direct link, no alpha feedback); sensors start on their input after run_ic;
+  the 20 ms computer delay acts on the law's commands only.
   Actuators: clamp -> rate limit -> first-order lag 0.05 s (ADMIRE order).
   Positive deflection = trailing edge down (rudder: trailing edge left).
   Aerodata and FCS data: Saab / FOI ADMIRE 4.1, see data/NOTICE.txt.
