@@ -187,3 +187,32 @@ def test_nonlinear_aircraft_tracks_a_gamma_step_with_small_theta_change(config, 
     i63 = np.argmax(sgn * g >= 0.63 * 3.0)
     assert sgn * g[i63] >= 1.89 and t[i63] - 1.0 < 2.0
     assert law.fallback_count == 0
+
+
+def test_a_non_finite_solve_never_reaches_the_surfaces():
+    from dlc.laws.fastmpc.solver import STATUS_NONFINITE
+
+    law = MPCLaw(MODEL, MPCConfig())
+    x = np.zeros(3)
+    u = np.array([CANARD0, ELEV0])
+    law.reset(_meas(0.0, x, u))
+    for k in range(10):
+        law.update(_meas(k * law.dt_s, x, u), PilotInput(pitch_stick=1.0))
+    good = law.solver.solve
+
+    def broken(*a, **kw):
+        good(*a, **kw)
+        law.solver.Z[:] = np.nan
+        law.solver._out = (5, STATUS_NONFINITE, float("nan"), float("nan"))
+        return STATUS_NONFINITE
+
+    law.solver.solve = broken
+    prev = np.array([law.u0[0] + law.u_dev[0], law.u0[1] + law.u_dev[1]])
+    for k in range(10, 20):
+        c = law.update(_meas(k * law.dt_s, x, u), PilotInput(pitch_stick=1.0))
+        cmd = np.array([c.canard_rad, c.elevator_rad])
+        assert np.all(np.isfinite(cmd))
+        assert np.all(np.abs(cmd - prev) <= math.radians(56.0) / 30.0 + 1e-12)
+        prev = cmd
+    assert law.fallback_count == 10 and law.status == "nonfinite"
+    assert law.plan_fallback_count == law.config.horizon - 1 and law.lq_fallback_count == 10 - (law.config.horizon - 1)

@@ -152,7 +152,7 @@ class MPCConfig:
     target_dyn_weight: float = 1e4
     target_q_weight: float = 1e-4
     solver: str = "fast"
-    trim_alpha_window: int = 500
+    trim_alpha_window: int = DEFAULT_WINDOW // 4  # 2000 samples at 120 Hz = 500 at 30 Hz (16.66 s)
     stick: StickConfig = field(default_factory=StickConfig)
     canard_min_deg: float = -50.0
     canard_max_deg: float = 25.0
