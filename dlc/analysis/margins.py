@@ -181,6 +181,8 @@ def loop_at_a_time(Lu, omega: np.ndarray | None = None) -> dict:
         alpha = float(np.min(1.0 / np.abs(1.0 / (1.0 + resp) - 0.5)))
         dgm, dpm = _disk_from_alpha(alpha)
         gm_db = 20.0 * math.log10(gm) if (gm is not None and np.isfinite(gm) and gm > 0) else float("inf")
+        if not (np.isfinite(wg) and wg < 1e4):  # no phase crossover in the model's range: no gain margin
+            gm_db, wg = float("inf"), float("nan")
         out[ch] = {
             "gain_margin_db": float(gm_db),
             "phase_margin_deg": float(pm) if np.isfinite(pm) else float("inf"),
