@@ -193,6 +193,8 @@ class PilotModel:
         self._noise_in_sd = config.remnant_sd * math.sqrt((2.0 - a) / a) if config.remnant_sd > 0 else 0.0
         self._pitch = 0.0
         self._roll = 0.0
+        psi = math.radians(geometry.heading_deg)
+        self._frame = (math.cos(psi), math.sin(psi), math.tan(math.radians(geometry.glide_slope_deg)))
         self.gamma_cmd_deg = -geometry.glide_slope_deg
         self.angle_error_deg = 0.0
 
@@ -201,10 +203,13 @@ class PilotModel:
         """What the pilot sees now (before the delay): angle error [deg], γ [deg],
         q [deg/s], across [m], track [deg], φ [deg], p [deg/s]."""
         g = self.geometry
-        along, across = g.to_runway(meas.north_m, meas.east_m)
-        h = float(g.height_m(meas.altitude_m)) - self.config.wheel_height_m  # main wheels
+        c, s, tan_gs = self._frame
+        # runway frame (scalar form of RunwayGeometry.to_runway / path_height_m, for speed)
+        along = meas.north_m * c + meas.east_m * s - g.start_distance_m
+        across = -meas.north_m * s + meas.east_m * c + g.start_offset_m
+        h = meas.altitude_m - g.elevation_m - self.config.wheel_height_m  # main wheels
         d = max(-along, self.config.min_range_m)
-        eps = math.degrees((h - float(g.path_height_m(along))) / d)  # ≈ aim-point angle error
+        eps = math.degrees((h + along * tan_gs) / d)  # ≈ aim-point angle error
         return (eps, math.degrees(meas.gamma_rad), math.degrees(meas.q_radps), across,
                 math.degrees(meas.track_rad), math.degrees(meas.phi_rad), math.degrees(meas.p_radps))
 
