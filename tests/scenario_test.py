@@ -8,7 +8,7 @@ from dlc.study.scenario import load_scenario, scenario_from_dict, scenario_hash
 
 SCRIPTS = Path(__file__).resolve().parent.parent / "scripts"
 SHIPPED = ["landing_default", "landing_quick", "landing_thesis_4km", "steady_turbulence_very_light",
-           "steady_turbulence_light", "wind_step_horizontal", "wind_step_vertical"]
+           "steady_turbulence_light", "wind_step_horizontal", "wind_step_vertical", "gust_vertical"]
 
 
 @pytest.mark.parametrize("name", SHIPPED)
