@@ -1,0 +1,45 @@
+"""Report figures and tables from synthetic study rows (no aircraft)."""
+
+import json
+
+import numpy as np
+
+from dlc.study import report, runner
+from dlc.study.runway import RunwayGeometry
+from dlc.study.scenario import Scenario
+
+
+def fake_landing(scenario, law, seed):
+    rng = np.random.default_rng(seed)
+    t = np.linspace(0, 10, 101)
+    n = 1000.0 - 95.0 * t
+    return {"status": "ok", "reason": "", "touchdown": True, "on_runway": True,
+            "touchdown_along_m": float(rng.normal(0, 5)), "touchdown_across_m": float(rng.normal(0, 1)),
+            "sink_rate_mps": 5.0, "gamma_rms_deg": 0.3, "stick_inputs": 5, "stick_reversals": 1,
+            "_trace": {"t_s": t, "north_m": 95.0 * t, "east_m": np.zeros_like(t), "altitude_m": 50 + n * 0.0524,
+                       "gamma_rad": np.full_like(t, -0.0524), "pilot_pitch_stick": 0.1 * np.sin(t),
+                       "pilot_roll_stick": np.zeros_like(t)}}
+
+
+def test_landing_report(tmp_path):
+    sc = Scenario(name="t", laws=("lq", "conventional"), seeds=(1, 2, 3))
+    rows = runner.run_study(runner.plan([sc]), tmp_path, workers=0, run_fn=fake_landing, progress=False)
+    geom = RunwayGeometry.from_scenario(sc)
+    summary = report.write_report(sc, rows, tmp_path, geometry=geom)
+    for f in ("touchdown_scatter.png", "approach_traces.png", "stick_traces.png", "summary.md", "summary.json"):
+        assert (tmp_path / f).stat().st_size > 0, f
+    assert summary["lq"]["n"] == 3 and summary["conventional"]["failed"] == 0
+    js = json.loads((tmp_path / "summary.json").read_text())
+    assert js["laws"]["lq"]["touchdown_along_sd_m"] > 0
+    assert "aim point 300 m" in (tmp_path / "summary.md").read_text()
+
+
+def test_steady_report_and_failed_rows_listed(tmp_path):
+    def rows_for(law, status):
+        return {"key": f"k:{law}", "law": law, "seed": "1", "status": status, "reason": "boom" if status != "ok" else "",
+                "gamma_mean_deg": "0.01", "gamma_var_deg2": "0.02", "gamma_peak_deg": "0.1"}
+
+    sc = Scenario(name="s", kind="steady", laws=("lq", "mpc"))
+    summary = report.write_report(sc, [rows_for("lq", "ok"), rows_for("mpc", "diverged")], tmp_path)
+    assert summary["lq"]["gamma_var_deg2"] == 0.02 and summary["mpc"]["failed"] == 1
+    assert "mpc seed 1: diverged — boom" in (tmp_path / "summary.md").read_text()
