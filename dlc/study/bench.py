@@ -35,7 +35,7 @@ def _once(sc, w: int) -> tuple[float, list]:
         return time.perf_counter() - t0, rows
 
 
-def bench(n: int = 6, law: str = "conventional", scenario: str = "landing_default", workers=(1, 2),
+def bench(n: int = 10, law: str = "conventional", scenario: str = "landing_default", workers=(1, 2),
           repeat: int = 3) -> dict:
     """Run the benchmark; returns the numbers (see the module docstring).
 
@@ -70,7 +70,7 @@ def bench(n: int = 6, law: str = "conventional", scenario: str = "landing_defaul
 
 def main(argv=None) -> int:
     p = argparse.ArgumentParser(prog="python -m dlc.study.bench", description=__doc__.split("\n\n")[0])
-    p.add_argument("--n", type=int, default=6, help="approaches per measurement (default 6)")
+    p.add_argument("--n", type=int, default=10, help="approaches per measurement (default 10)")
     p.add_argument("--repeat", type=int, default=3, help="alternating repetitions, best kept (default 3)")
     p.add_argument("--law", default="conventional", help="law to fly (default conventional)")
     p.add_argument("--scenario", default="landing_default", help="scenario file or name (default landing_default)")
