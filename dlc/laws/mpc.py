@@ -134,11 +134,11 @@ class MPCConfig:
 
     horizon: int = 5
     rate_hz: float = 30.0
-    q_theta: float = 200.0
-    q_gamma: float = 50.0
+    q_theta: float = 100.0
+    q_gamma: float = 25.0
     r_canard: float = 1.0
     r_elevator: float = 2.0
-    kappa: float = 2e-4
+    kappa: float = 1e-4
     kmax: int = 5
     tol: float = 1e-3
     alpha_ls: float = 0.01
