@@ -6,6 +6,7 @@ import math
 import control
 import numpy as np
 import pytest
+import scipy.optimize
 
 from dlc.analysis import margins as M
 from dlc.laws.lq import LQConfig, design_lq
@@ -17,14 +18,35 @@ MODEL = LinearModel(A, B, ("alpha_rad", "q_radps"), ("canard_rad", "elevator_rad
 OMEGA = np.logspace(-2, 2.5, 400)
 
 
-def test_mu_bound_properties():
-    rng = np.random.default_rng(3)
-    for _ in range(20):
-        Mx = rng.normal(size=(2, 2)) + 1j * rng.normal(size=(2, 2))
-        mu = M._mu_two_blocks(Mx)
-        assert max(abs(np.linalg.eigvals(Mx))) <= mu + 1e-9 <= np.linalg.norm(Mx, 2) + 2e-9
-    # diagonal: mu = the largest diagonal magnitude
-    assert M._mu_two_blocks(np.diag([0.3 + 0.4j, 2.0])) == pytest.approx(2.0, rel=1e-6)
+def _alpha_by_d_scaling(Lu, omega):
+    """Independent cross-check of python-control's MIMO disk margin: for two
+    scalar complex blocks μ(S − I/2) equals its upper bound
+    min over d > 0 of σ̄(diag(d, 1) (S − I/2) diag(1/d, 1)); α = 1/μ."""
+    S = control.feedback(control.ss([], [], [], np.eye(2)), Lu)
+    Sw = np.moveaxis(np.asarray(S.frequency_response(omega).complex), -1, 0) - 0.5 * np.eye(2)
+
+    def mu(Mx):
+        def f(t):
+            return np.linalg.norm(np.diag([math.exp(t), 1.0]) @ Mx @ np.diag([math.exp(-t), 1.0]), 2)
+
+        return min(scipy.optimize.minimize_scalar(f, bounds=(-20, 20), method="bounded").fun, f(0.0))
+
+    alpha = np.array([1.0 / mu(m) for m in Sw])
+    unstructured = 1.0 / np.linalg.norm(Sw, 2, axis=(1, 2))
+    return alpha, unstructured
+
+
+def test_multiloop_disk_margin_agrees_with_d_scaling():
+    """On the coupled LQ loop the Slycot μ bound (via control.disk_margins)
+    agrees with a D-scaled σ̄ minimisation to 1 %, and the structure matters
+    (the unstructured σ̄ bound is clearly more pessimistic)."""
+    Lu = M.loop_at_input(design_lq(MODEL))
+    mm = M.multiloop_disk_margin(Lu, OMEGA)
+    alpha, unstructured = _alpha_by_d_scaling(Lu, OMEGA)
+    assert mm["alpha"] == pytest.approx(alpha.min(), rel=0.01)
+    assert mm["omega_radps"] == pytest.approx(OMEGA[np.argmin(alpha)], rel=0.05)
+    assert unstructured.min() < 0.95 * mm["alpha"]
+    assert "disk_margins" in mm["method"]
 
 
 def test_disk_margin_of_decoupled_loops_equals_worst_siso():
@@ -44,9 +66,34 @@ def test_disk_margin_of_decoupled_loops_equals_worst_siso():
     assert mm["phase_margin_deg"] == pytest.approx(math.degrees(2 * math.atan(d)))
 
 
-def test_thesis_formula_example():
-    gm, pm = M._disk_from_alpha(2 * 0.299)
-    assert gm == pytest.approx(5.35, abs=0.02) and pm == pytest.approx(33.26, abs=0.1)
+def test_thesis_numbers_are_one_symmetric_disk():
+    """The thesis' ±5.35 dB and 33.26° are the same disk, d ≈ 0.299 (eq. 3.5–3.6);
+    python-control gives the same pair for a SISO loop with that disk margin."""
+    d = math.tan(math.radians(M.THESIS_DISK_PHASE_MARGIN_DEG) / 2)
+    assert 20 * math.log10((1 + d) / (1 - d)) == pytest.approx(M.THESIS_DISK_GAIN_MARGIN_DB, abs=0.02)
+    # static loop L = k, −1 < k < 0: S − 1/2 = (1 − k)/(2 (1 + k)), α = 2 (1 + k)/(1 − k) = 2 d
+    # for k = (d − 1)/(d + 1): a gain change by (1 + d)/(1 − d) puts L on −1
+    k = (d - 1) / (d + 1)
+    L = control.ss([], [], [], [[k]])
+    mm = M.multiloop_disk_margin(L, np.array([1.0]))
+    assert mm["d"] == pytest.approx(d, rel=1e-6)
+    assert mm["gain_margin_db"] == pytest.approx(M.THESIS_DISK_GAIN_MARGIN_DB, abs=0.02)
+    assert mm["phase_margin_deg"] == pytest.approx(M.THESIS_DISK_PHASE_MARGIN_DEG, abs=0.05)
+
+
+def test_classical_margins_ignore_the_integrator_end():
+    """A loop with a near-zero unstable pole: stability_margins reports a
+    'phase crossover' at ω = 0 with a gain margin of ~1e-12; it is not a gain
+    margin and is dropped, the real crossover at √2 rad/s is kept."""
+    s = control.tf("s")
+    no_crossing = control.ss(3 / ((s - 1e-12) * (s + 1)))
+    assert np.min(control.stability_margins(no_crossing, returnall=True)[0]) < 1e-9
+    m = M._classical_margins(no_crossing)
+    assert math.isinf(m["gain_margin_db"]) and m["phase_crossover_radps"] is None
+    three_poles = control.ss(3 / ((s - 1e-12) * (s + 1) * (s + 2)))
+    m = M._classical_margins(three_poles)
+    assert m["phase_crossover_radps"] == pytest.approx(math.sqrt(2), rel=1e-6)
+    assert m["gain_margin_db"] == pytest.approx(20 * math.log10(2), abs=1e-6)  # 6 / 3
 
 
 def test_lq_default_margins_meet_goal():

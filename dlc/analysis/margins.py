@@ -9,16 +9,15 @@ saturations omitted (thesis §3.1.1):
               integrators of −θ and −γ = α − θ)
     loop      Lu(s) = (L + Li Ci / s) P(s)   (2×2, negative feedback)
 
-* Multiloop (simultaneous) disk margins: symmetric disk (skew 0), via
-  python-control :func:`control.disk_margins`. Its MIMO branch needs
-  Slycot (``ab13md``); without Slycot we compute the same quantity — the
-  upper bound of μ of S − I/2 for two scalar complex blocks, which is the
-  minimum over diagonal scalings D of σ̄(D (S − I/2) D⁻¹) (exact for two
-  blocks) — and say so in the result (``method``).
-  d = α/2 with α the disk margin of python-control; dgm = 20 log10((1 + d)/(1 − d)),
-  dφm = 2 arctan d (eq. 3.5–3.6).
+* Multiloop (simultaneous) disk margins: symmetric disk (skew 0) from
+  python-control :func:`control.disk_margins` — α(ω) = 1/μ(S − I/2) with
+  two scalar complex uncertainty blocks, μ's upper bound by Slycot
+  (``ab13md``, a required dependency). d = α/2 with α the disk margin of
+  python-control; dgm = 20 log10((1 + d)/(1 − d)), dφm = 2 arctan d
+  (eq. 3.5–3.6).
 * Loop-at-a-time: channel i broken, the other closed: classical gain and
-  phase margins (:func:`control.stability_margins`) and its disk margin.
+  phase margins (:func:`control.stability_margins`) and the SISO disk
+  margin (:func:`control.disk_margins`).
 
 Thesis result: ±5.35 dB, 33.26°.
 """
@@ -29,7 +28,6 @@ import math
 from dataclasses import dataclass
 
 import numpy as np
-import scipy.optimize
 
 from dlc.linear_model import LinearModel
 
@@ -81,80 +79,40 @@ def loop_at_input(design, actuator_tau_s: float = ACTUATOR_TAU_S, delay_s: float
     return K * G
 
 
-def _mu_two_blocks(M: np.ndarray) -> float:
-    """Upper bound of μ of the 2×2 matrix ``M`` for two scalar complex
-    blocks: min over d > 0 of σ̄(diag(d, 1) M diag(1/d, 1))."""
+def _worst_disk_margin(Lu, omega: np.ndarray) -> dict:
+    """Worst symmetric disk margin of the square loop ``Lu`` over ``omega``
+    from :func:`control.disk_margins` (skew 0)."""
+    import control
+    from control.exception import ControlMIMONotImplemented
 
-    def f(logd):
-        d = math.exp(logd)
-        Dm = np.array([[M[0, 0], M[0, 1] * d], [M[1, 0] / d, M[1, 1]]])
-        return np.linalg.norm(Dm, 2)
-
-    res = scipy.optimize.minimize_scalar(f, bounds=(-20.0, 20.0), method="bounded", options={"xatol": 1e-8})
-    return float(min(res.fun, f(0.0)))
-
-
-def _disk_from_alpha(alpha: float) -> tuple[float, float]:
-    """Symmetric-disk (skew 0) gain [dB] and phase [deg] margins from the
-    disk margin α of python-control (d = α/2, eq. 3.5–3.6)."""
-    d = alpha / 2.0
-    if d >= 1.0:
-        return float("inf"), 90.0 if d == 1 else float("inf")
-    return 20.0 * math.log10((1.0 + d) / (1.0 - d)), math.degrees(2.0 * math.atan(d))
+    try:
+        alpha_w, dgm_w, dpm_w = control.disk_margins(Lu, omega, skew=0.0, returnall=True)
+    except ControlMIMONotImplemented as e:
+        raise RuntimeError("multiloop disk margins need Slycot (ab13md): pip install 'slycot>=0.6'") from e
+    k = int(np.argmin(alpha_w))  # for skew 0 the gain and phase margins are monotone in α
+    return {
+        "alpha": float(alpha_w[k]),
+        "d": float(alpha_w[k]) / 2.0,
+        "gain_margin_db": float(dgm_w[k]),
+        "phase_margin_deg": float(dpm_w[k]),
+        "omega_radps": float(omega[k]),
+    }
 
 
 def multiloop_disk_margin(Lu, omega: np.ndarray | None = None) -> dict:
-    """Multiloop symmetric disk margin of the 2×2 loop ``Lu``.
+    """Multiloop symmetric disk margin of the square loop ``Lu``
+    (:func:`control.disk_margins`, skew 0; Slycot ``ab13md`` for MIMO).
 
     Returns
     -------
     dict with ``alpha`` (python-control's disk margin), ``d`` (= α/2),
-    ``gain_margin_db``, ``phase_margin_deg``, ``omega_radps`` (worst
-    frequency) and ``method``.
+    ``gain_margin_db`` and ``phase_margin_deg`` (eq. 3.5–3.6),
+    ``omega_radps`` (worst frequency of the grid) and ``method``.
     """
-    import control
-
     omega = default_omega() if omega is None else np.asarray(omega, dtype=float)
-    from control.exception import slycot_check
-
-    if Lu.issiso() or slycot_check():
-        alpha_w = np.asarray(control.disk_margins(Lu, omega, skew=0.0, returnall=True)[0], dtype=float)
-        alpha = float(np.min(alpha_w))
-        method = "python-control disk_margins" + ("" if Lu.issiso() else " (Slycot ab13md)")
-    else:
-        alpha_w = _alpha_by_scaling(Lu, omega)
-        alpha = float(np.min(alpha_w))
-        method = "D-scaled mu upper bound (python-control disk_margins needs Slycot for MIMO; not installed)"
-    alpha = float(alpha)
-    gm, pm = _disk_from_alpha(alpha)
-    return {
-        "alpha": alpha,
-        "d": alpha / 2.0,
-        "gain_margin_db": gm,
-        "phase_margin_deg": pm,
-        "omega_radps": float(omega[int(np.argmin(alpha_w))]),
-        "method": method,
-    }
-
-
-def _sensitivity_response(Lu, omega: np.ndarray) -> np.ndarray:
-    """S(jω) = (I + Lu(jω))⁻¹, shape (n_ω, 2, 2)."""
-    resp = Lu.frequency_response(omega)
-    Ljw = np.asarray(resp.complex)  # (out, in, n_ω)
-    if Ljw.ndim == 1:
-        Ljw = Ljw.reshape(1, 1, -1)
-    n = Ljw.shape[0]
-    Lw = np.moveaxis(Ljw, -1, 0)
-    return np.linalg.inv(np.eye(n)[None] + Lw)
-
-
-def _alpha_by_scaling(Lu, omega: np.ndarray) -> np.ndarray:
-    S = _sensitivity_response(Lu, omega)
-    n = S.shape[1]
-    M = S - 0.5 * np.eye(n)[None]
-    if n == 1:
-        return 1.0 / np.abs(M[:, 0, 0])
-    return np.array([1.0 / _mu_two_blocks(Mw) for Mw in M])
+    out = _worst_disk_margin(Lu, omega)
+    out["method"] = "python-control disk_margins, skew 0" + ("" if Lu.issiso() else " (Slycot ab13md mu bound)")
+    return out
 
 
 def channel_loop(Lu, i: int):
@@ -168,30 +126,56 @@ def channel_loop(Lu, i: int):
     return T[i, i]
 
 
-def loop_at_a_time(Lu, omega: np.ndarray | None = None) -> dict:
-    """Classical and disk margins per input channel (loop at a time)."""
+#: phase crossovers outside this band [rad/s] are not gain margins: ω → 0 is the
+#: integrator's DC end (|L| → ∞, numerically a pole at ~1e-16 gives a spurious
+#: "crossing" at ω = 0), beyond 1e4 rad/s the model (no sensor/structural dynamics) is meaningless
+PHASE_CROSSOVER_BAND_RADPS = (1e-6, 1e4)
+
+
+def _classical_margins(li) -> dict:
+    """Classical margins of the SISO loop ``li`` by :func:`control.stability_margins`
+    (all crossings), keeping the phase crossovers inside
+    :data:`PHASE_CROSSOVER_BAND_RADPS`; as python-control does, the gain margin
+    closest to 0 dB and the phase margin of smallest magnitude are reported."""
     import control
 
+    gm, pm, sm, wg, wp, ws = (np.atleast_1d(np.asarray(v, dtype=float))
+                              for v in control.stability_margins(li, returnall=True))
+    lo, hi = PHASE_CROSSOVER_BAND_RADPS
+    keep = (wg > lo) & (wg < hi) & (gm > 0)
+    gm, wg = gm[keep], wg[keep]
+    if gm.size:
+        k = int(np.argmin(np.abs(np.log(gm))))
+        gm_db, w180 = 20.0 * math.log10(gm[k]), float(wg[k])
+    else:
+        gm_db, w180 = float("inf"), None
+    if pm.size:
+        k = int(np.argmin(np.abs(pm)))
+        pm_deg, wc = float(pm[k]), float(wp[k])
+    else:
+        pm_deg, wc = float("inf"), None
+    return {
+        "gain_margin_db": float(gm_db),
+        "phase_margin_deg": pm_deg,
+        "gain_crossover_radps": wc,
+        "phase_crossover_radps": w180,
+        "stability_margin": float(np.min(sm)) if sm.size else float("inf"),
+    }
+
+
+def loop_at_a_time(Lu, omega: np.ndarray | None = None) -> dict:
+    """Classical margins (:func:`control.stability_margins`) and symmetric disk
+    margins (:func:`control.disk_margins`) per input channel, the other
+    channels closed (loop at a time)."""
     omega = default_omega() if omega is None else np.asarray(omega, dtype=float)
     out = {}
     for i, ch in enumerate(CHANNELS[: Lu.ninputs]):
         li = channel_loop(Lu, i)
-        gm, pm, sm, wg, wp, ws = control.stability_margins(li)
-        resp = np.asarray(li.frequency_response(omega).complex).reshape(-1)
-        alpha = float(np.min(1.0 / np.abs(1.0 / (1.0 + resp) - 0.5)))
-        dgm, dpm = _disk_from_alpha(alpha)
-        gm_db = 20.0 * math.log10(gm) if (gm is not None and np.isfinite(gm) and gm > 0) else float("inf")
-        if not (np.isfinite(wg) and wg < 1e4):  # no phase crossover in the model's range: no gain margin
-            gm_db, wg = float("inf"), float("nan")
-        out[ch] = {
-            "gain_margin_db": float(gm_db),
-            "phase_margin_deg": float(pm) if np.isfinite(pm) else float("inf"),
-            "gain_crossover_radps": float(wp) if np.isfinite(wp) else None,
-            "phase_crossover_radps": float(wg) if np.isfinite(wg) else None,
-            "stability_margin": float(sm),
-            "disk_gain_margin_db": dgm,
-            "disk_phase_margin_deg": dpm,
-        }
+        m = _classical_margins(li)
+        dm = _worst_disk_margin(li, omega)
+        m["disk_gain_margin_db"] = dm["gain_margin_db"]
+        m["disk_phase_margin_deg"] = dm["phase_margin_deg"]
+        out[ch] = m
     return out
 
 

@@ -3,9 +3,11 @@
 Designs the LQ law (default :class:`dlc.laws.lq.LQConfig`) from our
 linearisation of the aircraft at 600 m / 95 m/s (canard-0 trim), closes the
 loop with the first-order actuators (0.05 s) and breaks it at the plant
-input: multiloop symmetric disk margins and loop-at-a-time classical margins
-per input channel (:mod:`dlc.analysis.margins`), printed beside the thesis'
-±5.35 dB / 33.26°. ``--plot DIR`` writes Nyquist plots per channel.
+input: multiloop symmetric disk margins (python-control ``disk_margins``,
+skew 0, Slycot's μ bound) and loop-at-a-time classical margins per input
+channel (``stability_margins``, the other channel closed), see
+:mod:`dlc.analysis.margins`, printed beside the thesis' ±5.35 dB / 33.26°.
+``--plot DIR`` writes Nyquist plots per channel.
 """
 
 from __future__ import annotations
@@ -69,7 +71,7 @@ def format_report(rep) -> str:
     ]
     for ch, m in rep.channels.items():
         gm = m["gain_margin_db"]
-        gm_s = "inf" if (math.isinf(gm) or gm > 100) else _f(gm)
+        gm_s = _f(gm)
         wc = m["gain_crossover_radps"]
         lines.append(f"{ch:<10}{gm_s:>10}{_f(m['phase_margin_deg'], 1):>10}{_f(wc) if wc else '—':>12}"
                      f"{_f(m['disk_gain_margin_db']):>14}{_f(m['disk_phase_margin_deg'], 1):>15}")
