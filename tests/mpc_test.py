@@ -54,7 +54,7 @@ def _fly(law, n, stick, disturbance=None, plant=None):
 def test_offset_free_tracking_with_a_constant_disturbance():
     law = MPCLaw(MODEL, MPCConfig())
     dist = np.array([0.0005, 0.003, 0.0])  # constant α and q disturbance per sample
-    g, th, u = _fly(law, 360, lambda k: 1.0 if k >= 15 else 0.0, lambda k: dist if k >= 120 else 0.0)
+    g, th, u = _fly(law, 900, lambda k: 1.0 if k >= 15 else 0.0, lambda k: dist if k >= 120 else 0.0)
     # Δγ reference 3°, Δθ reference 0: reached before the disturbance, and again after it
     assert abs(math.degrees(g[110]) - 3.0) < 0.1
     assert abs(math.degrees(th[110])) < 0.1
