@@ -216,3 +216,11 @@ def test_a_non_finite_solve_never_reaches_the_surfaces():
         prev = cmd
     assert law.fallback_count == 10 and law.status == "nonfinite"
     assert law.plan_fallback_count == law.config.horizon - 1 and law.lq_fallback_count == 10 - (law.config.horizon - 1)
+
+
+def test_a_large_residual_at_kmax_counts_as_a_failure():
+    # residual_fail tiny: every solve stopped by Kmax (after the reference step) is a failure
+    law = MPCLaw(MODEL, MPCConfig(kmax=1, residual_fail=1e-9))
+    _g, _t, u = _fly(law, 40, lambda k: 1.0 if k >= 5 else 0.0)
+    assert law.fallback_count > 0
+    assert np.all(np.abs(np.diff(u, axis=0)) <= math.radians(56.0) / 30.0 + 1e-12)

@@ -261,10 +261,25 @@ def main(argv=None) -> int:
     p = argparse.ArgumentParser(prog="python -m dlc.laws.fastmpc.bench", description=__doc__.split("\n")[0])
     p.add_argument("--json", action="store_true", help="print the result as JSON")
     p.add_argument("--repeats", type=int, default=3, help="timing passes over the sequence (default 3)")
+    p.add_argument("--nonlinear-horizons", metavar="LIST",
+                   help="also run the horizon study on the nonlinear aircraft (dlc.laws.fastmpc.horizon), e.g. 2,5,8")
     a = p.parse_args(argv)
     if a.repeats < 1:
         p.error("--repeats must be ≥ 1")
+    hs = None
+    if a.nonlinear_horizons:
+        try:
+            hs = tuple(int(x) for x in a.nonlinear_horizons.split(","))
+        except ValueError:
+            p.error(f"--nonlinear-horizons must be comma-separated integers, got {a.nonlinear_horizons!r}")
     res = mpc_benchmark(repeats=a.repeats)
+    if hs:
+        from dlc.laws.fastmpc.horizon import format_table as hz_table, horizon_study
+
+        res["horizon_study_nonlinear"] = horizon_study(hs)
+        if not a.json:
+            print(hz_table(res["horizon_study_nonlinear"]))
+            print()
     if a.json:
         print(json.dumps(res, indent=2))
     else:
