@@ -224,3 +224,13 @@ def test_a_large_residual_at_kmax_counts_as_a_failure():
     _g, _t, u = _fly(law, 40, lambda k: 1.0 if k >= 5 else 0.0)
     assert law.fallback_count > 0
     assert np.all(np.abs(np.diff(u, axis=0)) <= math.radians(56.0) / 30.0 + 1e-12)
+
+
+@pytest.mark.parametrize("horizon, rate_hz", [(30, 120.0), (2, 30.0), (12, 40.0)])
+def test_horizon_and_rate_extremes_track_on_the_linear_model(horizon, rate_hz):
+    law = MPCLaw(MODEL, MPCConfig(horizon=horizon, rate_hz=rate_hz))
+    assert law.design.problem.N == horizon and law.design.discrete.dt_s == pytest.approx(1.0 / rate_hz)
+    n = int(12 * rate_hz)
+    g, th, u = _fly(law, n, lambda k: 1.0 if k >= 10 else 0.0)
+    assert abs(math.degrees(g[-1]) - 3.0) < 0.05 and abs(math.degrees(th[-1])) < 0.05
+    assert law.fallback_count == 0
