@@ -209,6 +209,21 @@ def _check_range(name: str, value, lo: float, hi: float) -> None:
         raise ValueError(f"{name} = {value!r} is outside the allowed range [{lo}, {hi}]")
 
 
+#: Highest Mach number of the aerodata envelope (BUILDUP.md §10: the table grids end at the
+#: first Mach breakpoint at or above 0.6; beyond it every table holds its end value).
+MACH_MAX = 0.6
+
+
+def isa_speed_of_sound_mps(altitude_m: float) -> float:
+    """Speed of sound of the ISA (JSBSim's standard atmosphere) at an altitude [m/s].
+
+    Troposphere lapse 6.5 K/km from 288.15 K up to 11 km, isothermal 216.65 K above;
+    ``a = sqrt(1.4 · 287.05287 · T)`` (BUILDUP.md §12).
+    """
+    t_k = 288.15 - 0.0065 * min(float(altitude_m), 11000.0)
+    return math.sqrt(1.4 * 287.05287 * t_k)
+
+
 @dataclass(frozen=True)
 class InitialConditions:
     """An initial flight condition (wings level, no sideslip, no wind).
@@ -217,7 +232,8 @@ class InitialConditions:
     ----------
     altitude_m : altitude above mean sea level [m], 0 … 12000 and at least
         ``runway_elevation_m``
-    speed_mps : true airspeed [m/s], 60 … 300
+    speed_mps : true airspeed [m/s], 60 … 300 and at most Mach ``MACH_MAX`` (0.6, the
+        aerodata envelope) at ``altitude_m`` in the standard atmosphere
     gamma_deg : flight-path angle [deg], −15 … 15
     heading_deg : true heading [deg], 0 … 360
     gear_down : landing gear extended
@@ -251,6 +267,13 @@ class InitialConditions:
             raise ValueError(f"InitialConditions.gear_down must be True or False, got {self.gear_down!r}")
         if self.mass_case not in MASS_CASES:
             raise ValueError(f"InitialConditions.mass_case must be one of {MASS_CASES}, got {self.mass_case!r}")
+        a_mps = isa_speed_of_sound_mps(self.altitude_m)
+        if float(self.speed_mps) > MACH_MAX * a_mps + 1e-9:
+            raise ValueError(
+                f"InitialConditions.speed_mps = {self.speed_mps} at altitude_m = {self.altitude_m} is "
+                f"Mach {float(self.speed_mps) / a_mps:.3f}, outside the aerodata envelope Mach <= {MACH_MAX}: "
+                f"the allowed range at this altitude is [60.0, {MACH_MAX * a_mps:.1f}] m/s"
+            )
         if self.altitude_m < self.runway_elevation_m:
             raise ValueError(
                 f"InitialConditions.altitude_m = {self.altitude_m} is below runway_elevation_m = "

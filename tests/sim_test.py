@@ -58,6 +58,23 @@ def test_out_of_envelope_initial_condition_names_field(field, value):
     assert field in str(exc.value)
 
 
+@pytest.mark.parametrize("altitude_m,speed_mps", [(0.0, 250.0), (1000.0, 250.0), (11000.0, 200.0)])
+def test_initial_condition_beyond_aerodata_mach_rejected(altitude_m, speed_mps):
+    with pytest.raises(ValueError) as exc:
+        InitialConditions(altitude_m=altitude_m, speed_mps=speed_mps)
+    msg = str(exc.value)
+    assert "speed_mps" in msg and "Mach" in msg and "allowed range" in msg
+
+
+def test_initial_condition_mach_limit_follows_altitude():
+    from dlc.sim import MACH_MAX, isa_speed_of_sound_mps
+    a0, a11 = isa_speed_of_sound_mps(0.0), isa_speed_of_sound_mps(11000.0)
+    assert 340.0 < a0 < 341.0 and 294.0 < a11 < 296.0
+    InitialConditions(altitude_m=11000.0, speed_mps=0.99 * MACH_MAX * a11)  # just inside: accepted
+    with pytest.raises(ValueError, match="Mach"):
+        InitialConditions(altitude_m=0.0, speed_mps=1.01 * MACH_MAX * a0)
+
+
 def test_altitude_below_runway_rejected():
     with pytest.raises(ValueError, match="runway_elevation_m"):
         InitialConditions(altitude_m=100.0, runway_elevation_m=200.0)
