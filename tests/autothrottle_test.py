@@ -1,4 +1,5 @@
-"""Auto-throttle on a point-mass speed model with the engine lag (no JSBSim).
+"""Auto-throttle on a point-mass speed model with the engine lag (no JSBSim),
+and short runs on the nonlinear aircraft (LQ DLC law + auto-throttle).
 
 Plant (approach, BUILDUP §9/§12): m V̇ = T − D(V) − m g sin γ, thrust
 T = T0 + dTdu (u_eng − u0), engine u̇_eng = (u_cmd − u_eng)/2 s, drag
@@ -111,3 +112,53 @@ def test_config_validation(kw):
     with pytest.raises(ValueError) as e:
         AutoThrottleConfig(**kw)
     assert next(iter(kw)) in str(e.value) or "throttle_min" in str(e.value)
+
+
+# ---------------------------------------------------------------- nonlinear aircraft
+
+
+@pytest.fixture(scope="module")
+def aircraft():
+    from dlc.sim import Simulator
+
+    return Simulator()
+
+
+def _fly_lq(sim, duration_s, pilot, autothrottle=True, speed_ref_mps=None):
+    """Trim at 600 m / 95 m/s and fly the registry's LQ laws (optionally without the auto-throttle:
+    then the throttle stays at the trim value)."""
+    from dlc.laws.registry import get_law
+    from dlc.sim import InitialConditions
+
+    trim = sim.trim(InitialConditions(altitude_m=600.0, speed_mps=95.0, gamma_deg=0.0, gear_down=False))
+    laws = [law for law in get_law("lq")(sim, trim, None) if autothrottle or not isinstance(law, AutoThrottle)]
+    sim.set_laws(laws)
+    if speed_ref_mps is not None:
+        next(law for law in laws if isinstance(law, AutoThrottle)).set_speed(speed_ref_mps)
+    t0 = sim.time_s
+    sim.set_pilot(lambda m: pilot(m.t_s - t0))
+    rec = sim.run(duration_s)
+    return {k: np.asarray(rec[k]) for k in ("t_s", "speed_mps", "gamma_rad", "throttle_norm", "cmd_throttle_norm")}
+
+
+def test_nonlinear_holds_speed_through_a_dlc_climb(aircraft):
+    """Full aft stick (Δγ +3°) at 2 s: the auto-throttle opens the throttle through the
+    engine lag and the speed returns; with the throttle held the speed bleeds away."""
+    pull = lambda t: PilotInput(pitch_stick=1.0 if t >= 2.0 else 0.0)
+    r = _fly_lq(aircraft, 30.0, pull)
+    assert math.degrees(r["gamma_rad"][-1]) == pytest.approx(3.0, abs=0.2)  # the climb is flown
+    assert np.max(np.abs(r["speed_mps"] - V0)) < 4.0
+    assert abs(r["speed_mps"][-1] - V0) < 0.5
+    assert r["throttle_norm"][-1] > 2.0 * r["throttle_norm"][0]  # a climb needs more thrust
+    r0 = _fly_lq(aircraft, 15.0, pull, autothrottle=False)
+    k = len(r0["t_s"]) - 1
+    assert V0 - r0["speed_mps"][-1] > 3.0 * abs(V0 - r["speed_mps"][k])
+
+
+def test_nonlinear_captures_a_new_speed_through_the_engine_lag(aircraft):
+    r = _fly_lq(aircraft, 60.0, lambda t: PilotInput(), speed_ref_mps=100.0)
+    assert abs(r["speed_mps"][-1] - 100.0) < 0.3
+    assert np.max(r["speed_mps"]) < 100.0 + 3.0
+    assert abs(math.degrees(r["gamma_rad"][-1])) < 0.2  # the DLC law holds the path meanwhile
+    # the engine lags the command: the throttle position never reaches the command's peak
+    assert np.max(r["throttle_norm"]) < np.max(r["cmd_throttle_norm"]) - 0.05
