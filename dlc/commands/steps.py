@@ -14,7 +14,13 @@ commanded change (±3°): τ (63 %), Tr (10–90 %), overshoot, Ts (5 %), peak
 |Δθ| and surface saturation time, printed beside the thesis' numbers.
 
 The runner is law-agnostic: any law of :mod:`dlc.laws.registry` is flown;
-the stick mode reaches the factory as ``args.stick_mode``. Demos:
+the stick mode reaches the factory as ``args.stick_mode`` (and ``--horizon`` as
+``args.horizon``). ``--compare LAWS`` flies other laws through the same tests
+and prints their columns beside the chosen law's (default for an MPC law:
+``lq``, so ``dlc steps --law mpc`` gives the MPC, the LQ and the thesis side
+by side); ``--out`` then draws all laws on the same axes. ``--horizons
+2,5,8`` runs the MPC horizon study instead (thesis §4.2.4,
+:mod:`dlc.laws.fastmpc.horizon`). Demos:
 ``--demo-antiwindup`` (thesis figs. 5.28/5.29, on our linear model, canard
 limit reduced so that a step saturates it) and ``--demo-feedforward``
 (fig. 5.27, on the nonlinear aircraft, a = 0 against the default).
@@ -57,6 +63,50 @@ THESIS = {
     },
 }
 METRIC_KEYS = ("tau_s", "rise_time_s", "overshoot_pct", "settling_time_s", "max_abs_dtheta_deg", "saturation_time_s")
+#: allowed MPC horizons N (thesis §4.2.4; ``MPCConfig.horizon``)
+HORIZON_MIN, HORIZON_MAX = 2, 30
+
+
+def parse_horizon(text) -> int:
+    """One MPC horizon N from the command line; ``argparse.ArgumentTypeError``
+    naming the allowed range when it is not an integer in 2 … 30."""
+    try:
+        n = int(str(text).strip())
+    except ValueError:
+        raise argparse.ArgumentTypeError(
+            f"horizon must be an integer in {HORIZON_MIN} … {HORIZON_MAX}, got {text!r}") from None
+    if not HORIZON_MIN <= n <= HORIZON_MAX:
+        raise argparse.ArgumentTypeError(f"horizon N must be in {HORIZON_MIN} … {HORIZON_MAX}, got {n}")
+    return n
+
+
+def parse_horizons(text) -> tuple:
+    """``"2,5,8"`` → ``(2, 5, 8)`` (order kept, duplicates dropped); ``argparse.ArgumentTypeError``
+    for an empty list, a non-integer or an N outside 2 … 30."""
+    parts = [p for p in str(text).split(",") if p.strip()]
+    if not parts:
+        raise argparse.ArgumentTypeError(
+            f"--horizons must be comma-separated integers in {HORIZON_MIN} … {HORIZON_MAX}, got {text!r}")
+    out = []
+    for p in parts:
+        try:
+            n = parse_horizon(p)
+        except argparse.ArgumentTypeError as exc:
+            raise argparse.ArgumentTypeError(f"--horizons {text!r}: {exc}") from None
+        if n not in out:
+            out.append(n)
+    return tuple(out)
+
+
+def compare_laws(law: str, compare=None) -> list:
+    """The laws flown beside ``law``: ``compare`` is ``None`` (default: ``["lq"]`` for an
+    MPC law, none otherwise), ``"none"``, or comma-separated registry names."""
+    if compare is None:
+        return ["lq"] if law.startswith("mpc") else []
+    names = [c.strip() for c in str(compare).split(",") if c.strip()]
+    if names == ["none"]:
+        return []
+    return [c for c in dict.fromkeys(names) if c != law]
 
 
 def commanded_change_deg(test: str, stick_config=None) -> float:
@@ -143,34 +193,46 @@ def _fmt(v, nd=2):
     return f"{v:.{nd}f}"
 
 
-def format_table(results: dict, law: str) -> str:
-    """Our metrics beside the thesis' (LQ and MPC) as a text table."""
+def format_table(results: dict, law: str, compare: dict | None = None) -> str:
+    """Our metrics beside the thesis' (LQ and MPC) as a text table.
+
+    ``compare`` (optional) is ``{other_law: results}`` of :func:`run_all` for the same
+    tests; each law then gets its own column (thesis Tables 5.1–5.3 side by side)."""
+    compare = compare or {}
+    cols = [("ours" if not compare else law, results)] + list(compare.items())
+    w = max([9] + [len(c) + 2 for c, _r in cols])
     lines = [f"dlc steps --law {law}: nonlinear aircraft, 600 m / 95 m/s, step at t = {T_STEP_S:g} s "
              "(final value = commanded Δγ ±3°)",
-             f"{'test':<14}{'metric':<22}{'ours':>9}{'thesis LQ':>11}{'thesis MPC':>12}"]
+             f"{'test':<14}{'metric':<22}" + "".join(f"{c:>{w}}" for c, _r in cols) + f"{'thesis LQ':>11}{'thesis MPC':>12}"]
     names = {"tau_s": "tau 63 % [s]", "rise_time_s": "Tr 10-90 % [s]", "overshoot_pct": "overshoot [%]",
              "settling_time_s": "Ts 5 % [s]", "max_abs_dtheta_deg": "peak |dtheta| [deg]",
              "saturation_time_s": "saturated [s]"}
     for test, (m, _rec) in results.items():
         for k in METRIC_KEYS:
-            ours = getattr(m, k)
-            lines.append(f"{test:<14}{names[k]:<22}{_fmt(ours):>9}"
+            vals = [getattr(m, k)] + [getattr(r[test][0], k) if test in r else None for _c, r in cols[1:]]
+            lines.append(f"{test:<14}{names[k]:<22}" + "".join(f"{_fmt(v):>{w}}" for v in vals) +
                          f"{_fmt(THESIS['lq'][test].get(k)):>11}{_fmt(THESIS['mpc'][test].get(k)):>12}")
     lines.append("goals: delta tau <= 1.4 s with |dtheta| <= 0.5 deg; set-point overshoot <= 10 %")
     return "\n".join(lines)
 
 
-def to_json(results: dict, law: str) -> dict:
-    """``{test: metrics}`` for every test, plus ``law`` and the thesis' numbers."""
+def to_json(results: dict, law: str, compare: dict | None = None) -> dict:
+    """``{test: metrics}`` for every test, plus ``law`` and the thesis' numbers; with
+    ``compare`` (``{other_law: results}``) also ``"compare": {other_law: {test: metrics}}``."""
     out = {test: m.to_dict() for test, (m, _rec) in results.items()}
     out["law"] = law
     out["thesis"] = THESIS
+    if compare:
+        out["compare"] = {other: {test: m.to_dict() for test, (m, _rec) in res.items()}
+                          for other, res in compare.items()}
     return out
 
 
-def plot_steps(results: dict, out_dir, law: str) -> list:
-    """Traces like thesis figs. 5.1/5.2: γ (with the commanded change), θ, α,
-    canard and elevator, one figure per stick mode; returns the file paths."""
+def plot_steps(results: dict, out_dir, law: str, compare: dict | None = None) -> list:
+    """Traces like thesis figs. 5.1/5.2: γ (with the commanded change), Δθ, α,
+    canard and elevator, one figure per stick mode; with ``compare``
+    (``{other_law: results}``) the other laws' traces on the same axes (one
+    colour per law). Returns the file paths (``steps_<law>_<mode>.png``)."""
     import matplotlib
 
     matplotlib.use("Agg")
@@ -178,6 +240,7 @@ def plot_steps(results: dict, out_dir, law: str) -> list:
 
     out = Path(out_dir)
     out.mkdir(parents=True, exist_ok=True)
+    runs = [(law, results)] + list((compare or {}).items())
     paths = []
     for mode in ("delta", "setpoint"):
         tests = [t for t in results if STEP_TESTS[t][0] == mode]
@@ -185,30 +248,36 @@ def plot_steps(results: dict, out_dir, law: str) -> list:
             continue
         fig, axes = plt.subplots(4, len(tests), figsize=(5.5 * len(tests), 9), sharex=True, squeeze=False)
         for j, test in enumerate(tests):
-            m, r = results[test]
-            t = r["t_s"]
-            i0 = int(np.searchsorted(t, T_STEP_S))
-            g0 = np.degrees(r["gamma_rad"][i0])
-            ax = axes[0, j]
-            ax.plot(t, np.degrees(r["gamma_rad"]), label="γ")
-            ax.axhline(g0 + commanded_change_deg(test), color="k", ls=":", lw=0.8, label="commanded")
-            ref = [k for k in r if k.endswith("gamma_ref_rad")]
-            if ref:  # the law's own γ reference (telemetry), e.g. the set-point ramp
-                ax.plot(t, np.degrees(r[ref[0]]), color="C3", lw=0.8, ls="--", label="law's γ ref")
-            ax.set_ylabel("γ [deg]")
-            ax.set_title(f"{law}: {test}  (τ {_fmt(m.tau_s)} s)")
-            ax.legend(fontsize=8)
-            axes[1, j].plot(t, np.degrees(r["theta_rad"] - r["theta_rad"][i0]), color="C1")
+            taus = []
+            for c, (name, res) in enumerate(runs):
+                if test not in res:
+                    continue
+                m, r = res[test]
+                col = f"C{c}"
+                t = r["t_s"]
+                i0 = int(np.searchsorted(t, T_STEP_S))
+                axes[0, j].plot(t, np.degrees(r["gamma_rad"]), color=col, label=f"γ {name}")
+                ref = [k for k in r if k.endswith("gamma_ref_rad")]
+                if ref:  # the law's own γ reference (telemetry), e.g. the set-point ramp
+                    axes[0, j].plot(t, np.degrees(r[ref[0]]), color=col, lw=0.8, ls="--", label=f"{name}'s γ ref")
+                if c == 0:
+                    g0 = np.degrees(r["gamma_rad"][i0])
+                    axes[0, j].axhline(g0 + commanded_change_deg(test), color="k", ls=":", lw=0.8, label="commanded")
+                axes[1, j].plot(t, np.degrees(r["theta_rad"] - r["theta_rad"][i0]), color=col, label=name)
+                axes[2, j].plot(t, np.degrees(r["alpha_rad"]), color=col, label=name)
+                axes[3, j].plot(t, np.degrees(r["canard_rad"]), color=col, label=f"canard {name}")
+                axes[3, j].plot(t, np.degrees(r["elevator_rad"]), color=col, ls="-.", label=f"elevator {name}")
+                taus.append(f"{name} {_fmt(m.tau_s)}")
+            axes[0, j].set_ylabel("γ [deg]")
+            axes[0, j].set_title(f"{test}  (τ [s]: {', '.join(taus)})" if len(runs) > 1
+                                 else f"{law}: {test}  (τ {_fmt(results[test][0].tau_s)} s)")
             axes[1, j].set_ylabel("Δθ [deg]")
-            axes[2, j].plot(t, np.degrees(r["alpha_rad"]), color="C2")
             axes[2, j].set_ylabel("α [deg]")
-            axes[3, j].plot(t, np.degrees(r["canard_rad"]), label="canard")
-            axes[3, j].plot(t, np.degrees(r["elevator_rad"]), label="elevator")
             axes[3, j].set_ylabel("surface [deg]")
             axes[3, j].set_xlabel("t [s]")
-            axes[3, j].legend(fontsize=8)
             for a in axes[:, j]:
                 a.grid(True, lw=0.3)
+                a.legend(fontsize=7)
         fig.tight_layout()
         p = out / f"steps_{law}_{mode}.png"
         fig.savefig(p, dpi=100)
@@ -322,6 +391,15 @@ def register(subparsers) -> None:
                    help="anti-windup on/off demo (figs. 5.28/5.29, linear model) instead of the step tests")
     p.add_argument("--demo-feedforward", action="store_true",
                    help="feedforward on/off demo (fig. 5.27, nonlinear aircraft, LQ) instead of the step tests")
+    p.add_argument("--compare", metavar="LAWS",
+                   help="comma-separated laws flown beside --law, columns side by side and traces on the same axes, "
+                        "or 'none' (default: lq for an MPC law, none otherwise)")
+    p.add_argument("--horizon", type=parse_horizon, metavar="N",
+                   help=f"MPC prediction horizon N ({HORIZON_MIN} … {HORIZON_MAX}; default the law's, 5)")
+    p.add_argument("--horizons", type=parse_horizons, metavar="N,N,...",
+                   help="MPC horizon study instead of the step tests (thesis §4.2.4), e.g. 2,5,8: per N the step "
+                        "metrics, elevator travel, peak |dtheta| and the in-loop solve time vs N = 5 (added if "
+                        "missing); delta-mode tests unless --tests")
     p.set_defaults(func=run)
 
 
@@ -339,22 +417,59 @@ def run(args) -> int:
     if not (args.duration_s > T_STEP_S + 5):
         print(f"dlc steps: --duration-s must exceed {T_STEP_S + 5:g} s", file=sys.stderr)
         return 2
-    results = run_all(args.law, args.tests, law_args=argparse.Namespace(), duration_s=args.duration_s)
+    if getattr(args, "horizons", None):
+        return _run_horizons(args)
+    others = compare_laws(args.law, getattr(args, "compare", None))
+    bad = [c for c in others if c not in law_names() or c == "conventional"]
+    if bad:
+        print(f"dlc steps: --compare: unknown or non-DLC law(s) {', '.join(bad)}; known DLC laws: "
+              f"{', '.join(n for n in law_names() if n != 'conventional')}", file=sys.stderr)
+        return 2
+    law_args = argparse.Namespace()
+    if getattr(args, "horizon", None) is not None:
+        law_args.horizon = args.horizon
+    results = run_all(args.law, args.tests, law_args=law_args, duration_s=args.duration_s)
+    compare = {c: run_all(c, args.tests, law_args=law_args, duration_s=args.duration_s) for c in others}
     if args.out:
         out = Path(args.out)
         out.mkdir(parents=True, exist_ok=True)
-        paths = plot_steps(results, out, args.law)
-        for test, (_m, r) in results.items():
-            cols = {k: v for k, v in r.items() if np.ndim(v) == 1}
-            np.savetxt(out / f"steps_{args.law}_{test}.csv", np.column_stack(list(cols.values())), delimiter=",", fmt="%.7g",
-                       header=",".join(cols), comments="")
-        (out / f"steps_{args.law}.json").write_text(json.dumps(to_json(results, args.law), indent=2))
+        paths = plot_steps(results, out, args.law, compare=compare)
+        for name, res in [(args.law, results)] + list(compare.items()):
+            for test, (_m, r) in res.items():
+                cols = {k: v for k, v in r.items() if np.ndim(v) == 1}
+                np.savetxt(out / f"steps_{name}_{test}.csv", np.column_stack(list(cols.values())), delimiter=",",
+                           fmt="%.7g", header=",".join(cols), comments="")
+        (out / f"steps_{args.law}.json").write_text(json.dumps(to_json(results, args.law, compare), indent=2))
         if not args.json:
             print("wrote " + ", ".join(paths))
     if args.json:
-        print(json.dumps(to_json(results, args.law), indent=2))
+        print(json.dumps(to_json(results, args.law, compare), indent=2))
     else:
-        print(format_table(results, args.law))
+        print(format_table(results, args.law, compare))
+    return 0
+
+
+def _run_horizons(args) -> int:
+    """``--horizons``: the MPC horizon study (:mod:`dlc.laws.fastmpc.horizon`)."""
+    from dlc.laws.fastmpc.horizon import TESTS, format_table as horizon_table, horizon_study
+
+    if not args.law.startswith("mpc"):
+        print(f"dlc steps: --horizons needs an MPC law (mpc, mpc-osqp), got --law {args.law}", file=sys.stderr)
+        return 2
+    hs = tuple(sorted(set(args.horizons) | {5}))
+    res = horizon_study(hs, tests=tuple(args.tests) if args.tests else TESTS, duration_s=args.duration_s,
+                        law=args.law)
+    if args.json:
+        print(json.dumps(res, indent=2))
+    else:
+        print(f"dlc steps --law {args.law} --horizons {','.join(map(str, hs))}: nonlinear aircraft, 600 m / 95 m/s, "
+              f"stick at t = {T_STEP_S:g} s; elevator TV = total travel of the elevator command after the step; "
+              "solve time = median in-loop mpc_solve_us")
+        print(horizon_table(res))
+    if args.out:
+        out = Path(args.out)
+        out.mkdir(parents=True, exist_ok=True)
+        (out / f"horizons_{args.law}.json").write_text(json.dumps(res, indent=2))
     return 0
 
 

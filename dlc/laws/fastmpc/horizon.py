@@ -33,8 +33,9 @@ def _activity(t_s, u_rad, t_from_s):
     return int(np.sum(sg[1:] != sg[:-1])), float(np.degrees(np.sum(np.abs(du))))
 
 
-def horizon_study(horizons=(2, 5, 8), tests=TESTS, duration_s: float = 25.0) -> dict:
-    """Fly the delta-mode step tests with the MPC at each horizon; returns a JSON-able dict
+def horizon_study(horizons=(2, 5, 8), tests=TESTS, duration_s: float = 25.0, law: str = "mpc") -> dict:
+    """Fly the delta-mode step tests with the MPC (``law``: ``"mpc"`` or ``"mpc-osqp"``) at each
+    horizon; returns a JSON-able dict
     ``{"N2": {"delta_aft": {...metrics...}, ...}, ...}`` plus ``time_vs_N5`` per horizon."""
     from dlc.commands.steps import T_STEP_S, run_step
 
@@ -45,7 +46,7 @@ def horizon_study(horizons=(2, 5, 8), tests=TESTS, duration_s: float = 25.0) -> 
         per = {}
         times = []
         for test in tests:
-            m, d = run_step("mpc", test, law_args=argparse.Namespace(horizon=N), duration_s=duration_s)
+            m, d = run_step(law, test, law_args=argparse.Namespace(horizon=N), duration_s=duration_s)
             t = d["t_s"]
             sc, tv = _activity(t, d["cmd_elevator_rad"], T_STEP_S)
             sc_c, tv_c = _activity(t, d["cmd_canard_rad"], T_STEP_S)
@@ -71,14 +72,15 @@ def horizon_study(horizons=(2, 5, 8), tests=TESTS, duration_s: float = 25.0) -> 
 
 
 def format_table(res: dict) -> str:
-    lines = ["| N | test | τ [s] | Tr [s] | overshoot % | peak abs Δθ [deg] | elevator sign changes | "
+    lines = ["| N | test | τ [s] | Tr [s] | overshoot % | Ts 5 % [s] | peak abs Δθ [deg] | elevator sign changes | "
              "elevator TV [deg] | final γ error [deg] | fallbacks | solve µs (median) | time vs N=5 |",
-             "| --- | --- | --- | --- | --- | --- | --- | --- | --- | --- | --- | --- |"]
+             "| --- | --- | --- | --- | --- | --- | --- | --- | --- | --- | --- | --- | --- |"]
     for key, per in res.items():
         for test, v in per.items():
             if not isinstance(v, dict):
                 continue
             lines.append(f"| {key[1:]} | {test} | {v['tau_s']:.2f} | {v['rise_time_s']:.2f} | {v['overshoot_pct']:.1f} | "
+                         f"{v['settling_time_s']:.2f} | "
                          f"{v['max_abs_dtheta_deg']:.2f} | {v['elevator_sign_changes']} | "
                          f"{v['elevator_total_variation_deg']:.1f} | {v['gamma_final_error_deg']:+.2f} | "
                          f"{v['fallbacks']:.0f} | {per['median_solve_us']:.1f} | {per.get('time_vs_N5', math.nan):.2f} |")
