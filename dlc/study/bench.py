@@ -8,7 +8,14 @@ resumed); the best wall time of each is used. Reports
 * ``approaches_per_core_minute_1`` = N / (wall time with 1 worker [min]);
 * ``approaches_per_core_minute_2`` = N / (2 × wall time with 2 workers [min]);
 * ``speedup_2_workers`` = wall(1 worker) / wall(2 workers) (goal ≥ 1.8);
-* ``sim_s_per_wall_s_1`` = simulated seconds per wall-clock second, 1 worker.
+* ``sim_s_per_wall_s_1`` = simulated seconds per wall-clock second, 1 worker;
+* ``worker_cpu_s_W`` / ``parent_cpu_s_W``: CPU seconds used by the worker
+  processes / by this process, and ``approaches_per_cpu_minute_W`` = N per
+  worker CPU minute — independent of how busy the machine is;
+* ``speedup_2_workers_cpu_bound_estimate`` = 2 · cpu(1 worker) / cpu(2 workers):
+  the speed-up on two otherwise idle cores if the runs are CPU-bound and
+  balanced (an estimate, not a measurement; the measured one is
+  ``speedup_2_workers``).
 
 Wall time includes the process pool start-up, JSBSim loading and trim of
 every run. The numbers depend on what else runs on the machine: the
@@ -20,6 +27,7 @@ from __future__ import annotations
 import argparse
 import json
 import os
+import resource
 import sys
 import tempfile
 import time
@@ -28,11 +36,19 @@ from dlc.study import runner
 from dlc.study.scenario import load_scenario
 
 
-def _once(sc, w: int) -> tuple[float, list]:
+def _once(sc, w: int) -> tuple[float, list, float, float]:
+    """(wall s, rows, CPU s of the worker processes, CPU s of this process)."""
     with tempfile.TemporaryDirectory(prefix="dlc-bench-") as d:
+        c0 = resource.getrusage(resource.RUSAGE_CHILDREN)
+        s0 = resource.getrusage(resource.RUSAGE_SELF)
         t0 = time.perf_counter()
         rows = runner.run_study(runner.plan([sc]), d, workers=w, progress=False)
-        return time.perf_counter() - t0, rows
+        wall = time.perf_counter() - t0
+        c1 = resource.getrusage(resource.RUSAGE_CHILDREN)
+        s1 = resource.getrusage(resource.RUSAGE_SELF)
+        cpu_children = (c1.ru_utime + c1.ru_stime) - (c0.ru_utime + c0.ru_stime)
+        cpu_self = (s1.ru_utime + s1.ru_stime) - (s0.ru_utime + s0.ru_stime)
+        return wall, rows, cpu_children, cpu_self
 
 
 def bench(n: int = 10, law: str = "conventional", scenario: str = "landing_default", workers=(1, 2),
@@ -47,11 +63,15 @@ def bench(n: int = 10, law: str = "conventional", scenario: str = "landing_defau
     out: dict = {"scenario": sc.name, "law": law, "approaches": n, "repeat": repeat, "cpu_count": os.cpu_count(),
                  "load_avg_1min_before": round(os.getloadavg()[0], 2)}
     walls: dict[int, list] = {w: [] for w in workers}
+    cpus: dict[int, list] = {w: [] for w in workers}
+    parent: dict[int, list] = {w: [] for w in workers}
     rows_of: dict[int, list] = {}
     for _ in range(repeat):
         for w in workers:
-            t, rows = _once(sc, w)
+            t, rows, cc, cs = _once(sc, w)
             walls[w].append(t)
+            cpus[w].append(cc)
+            parent[w].append(cs)
             rows_of[w] = rows
     for w in workers:
         best = min(walls[w])
@@ -59,11 +79,17 @@ def bench(n: int = 10, law: str = "conventional", scenario: str = "landing_defau
         out[f"wall_s_{w}_all"] = [round(x, 3) for x in walls[w]]
         out[f"ok_{w}"] = sum(r["status"] == "ok" for r in rows_of[w])
         out[f"approaches_per_core_minute_{w}"] = round(n / (w * best / 60.0), 2)
+        out[f"worker_cpu_s_{w}"] = round(min(cpus[w]), 3)
+        out[f"parent_cpu_s_{w}"] = round(min(parent[w]), 3)
+        out[f"approaches_per_cpu_minute_{w}"] = round(n / (min(cpus[w]) / 60.0), 2)
     sim_s = sum(float(r["sim_time_s"] or 0.0) for r in rows_of[workers[0]])
     out["sim_s_total"] = round(sim_s, 1)
     out[f"sim_s_per_wall_s_{workers[0]}"] = round(sim_s / min(walls[workers[0]]), 1)
     if len(workers) > 1:
         out[f"speedup_{workers[1]}_workers"] = round(min(walls[workers[0]]) / min(walls[workers[1]]), 3)
+        # what the speed-up would be on otherwise idle cores: the work grows from cpu_1 to cpu_2
+        w0, w1 = workers[0], workers[1]
+        out[f"speedup_{w1}_workers_cpu_bound_estimate"] = round(w1 / w0 * min(cpus[w0]) / min(cpus[w1]), 3)
     out["load_avg_1min_after"] = round(os.getloadavg()[0], 2)
     return out
 
