@@ -39,6 +39,15 @@ def test_unknown_law_is_an_error(tmp_path, capsys):
     assert "no-such-law" in capsys.readouterr().err
 
 
+def test_unusable_output_folder_is_named_before_the_flight(tmp_path, capsys):
+    blocker = tmp_path / "a-file"
+    blocker.write_text("not a folder")
+    rc = cli.main(["fly", "--duration-s", "1", "--out", str(blocker / "sub")])
+    assert rc == 2
+    err = capsys.readouterr().err
+    assert "--out" in err and str(blocker / "sub") in err and "Traceback" not in err
+
+
 def test_no_command_prints_help(capsys):
     assert cli.main([]) == 2
     assert "usage" in capsys.readouterr().out

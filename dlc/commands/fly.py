@@ -28,6 +28,7 @@ from __future__ import annotations
 import argparse
 import json
 import math
+import os
 import sys
 from dataclasses import asdict, dataclass
 from pathlib import Path
@@ -191,6 +192,16 @@ def fly(law: str = "conventional", duration_s: float = 200.0, out=None, surfaces
     if not (math.isfinite(duration_s) and 0 < duration_s <= 3600):
         raise ValueError(f"--duration-s must be in (0, 3600] s, got {duration_s}")
     factory, flown, warning = _resolve_law(law)
+    if out is not None:  # before the flight, so that a bad folder fails at once
+        out = Path(out)
+        if out.exists() and not out.is_dir():
+            raise ValueError(f"--out {str(out)!r} exists and is not a folder")
+        try:
+            out.mkdir(parents=True, exist_ok=True)
+        except OSError as exc:
+            raise ValueError(f"--out {str(out)!r} cannot be used as the output folder: {exc.strerror or exc}") from None
+        if not os.access(out, os.W_OK):
+            raise ValueError(f"--out {str(out)!r} is not a writable folder")
     sim = Simulator(flightgear_port=flightgear_port)
     ic = InitialConditions(altitude_m=script.altitude_m, speed_mps=script.speed_mps, gamma_deg=0.0,
                            gear_down=script.gear_down, mass_case="nominal")
@@ -213,8 +224,6 @@ def fly(law: str = "conventional", duration_s: float = 200.0, out=None, surfaces
     summary["law_requested"] = law
     summary["script"] = asdict(script)
     if out is not None:
-        out = Path(out)
-        out.mkdir(parents=True, exist_ok=True)
         rec.to_csv(out / "approach.csv")
         summary["csv"] = str(out / "approach.csv")
         if plot:
