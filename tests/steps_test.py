@@ -58,6 +58,15 @@ def test_steps_cli_rejects_unknown_law(capsys):
     assert "known laws" in capsys.readouterr().err
 
 
+@pytest.mark.parametrize("argv", [["steps", "--out"], ["steps", "--demo-antiwindup", "--out"], ["margins", "--plot"]])
+def test_unusable_output_folder_is_named_before_the_run(argv, capsys, tmp_path):
+    blocker = tmp_path / "a-file"
+    blocker.write_text("not a folder")
+    assert main(argv + [str(blocker)]) == 2
+    err = capsys.readouterr().err
+    assert argv[-1] in err and str(blocker) in err and "not a folder" in err
+
+
 def test_margins_cli_json(capsys, tmp_path):
     rc = main(["margins", "--json", "--plot", str(tmp_path)])
     assert rc == 0

@@ -28,13 +28,13 @@ from __future__ import annotations
 import argparse
 import json
 import math
-import os
 import sys
 from dataclasses import asdict, dataclass
 from pathlib import Path
 
 import numpy as np
 
+from dlc.commands import output_folder
 from dlc.laws.base import Measurement, PilotInput
 
 _R2D = 180.0 / math.pi
@@ -193,15 +193,7 @@ def fly(law: str = "conventional", duration_s: float = 200.0, out=None, surfaces
         raise ValueError(f"--duration-s must be in (0, 3600] s, got {duration_s}")
     factory, flown, warning = _resolve_law(law)
     if out is not None:  # before the flight, so that a bad folder fails at once
-        out = Path(out)
-        if out.exists() and not out.is_dir():
-            raise ValueError(f"--out {str(out)!r} exists and is not a folder")
-        try:
-            out.mkdir(parents=True, exist_ok=True)
-        except OSError as exc:
-            raise ValueError(f"--out {str(out)!r} cannot be used as the output folder: {exc.strerror or exc}") from None
-        if not os.access(out, os.W_OK):
-            raise ValueError(f"--out {str(out)!r} is not a writable folder")
+        out = output_folder(out, "--out")
     sim = Simulator(flightgear_port=flightgear_port)
     ic = InitialConditions(altitude_m=script.altitude_m, speed_mps=script.speed_mps, gamma_deg=0.0,
                            gear_down=script.gear_down, mass_case="nominal")

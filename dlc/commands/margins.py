@@ -86,6 +86,14 @@ def run(args) -> int:
     if not (math.isfinite(args.delay_s) and 0.0 <= args.delay_s <= 0.2):
         print(f"dlc margins: --delay-s must be in [0, 0.2] s, got {args.delay_s}", file=sys.stderr)
         return 2
+    if args.plot:
+        from dlc.commands import output_folder
+
+        try:
+            output_folder(args.plot, "--plot")
+        except ValueError as exc:
+            print(f"dlc margins: {exc}", file=sys.stderr)
+            return 2
     model = reference_model() if args.reference_model else aircraft_model()
     design = design_lq(model, LQConfig())
     rep = M.margins(design, delay_s=args.delay_s)

@@ -404,8 +404,15 @@ def register(subparsers) -> None:
 
 
 def run(args) -> int:
+    from dlc.commands import output_folder
     from dlc.laws.registry import law_names
 
+    if args.out:
+        try:
+            output_folder(args.out, "--out")
+        except ValueError as exc:
+            print(f"dlc steps: {exc}", file=sys.stderr)
+            return 2
     if args.demo_antiwindup or args.demo_feedforward:
         return _run_demos(args)
     if args.law not in law_names():
