@@ -182,7 +182,7 @@ LANDING_COLUMNS = [
 ]
 STEADY_COLUMNS = [
     ("n", "n", "d"), ("failed", "failed", "d"), ("gamma_mean_deg", "γ mean [deg]", ".4f"),
-    ("gamma_var_deg2", "γ variance [deg²]", ".4f"), ("gamma_peak_deg", "peak |Δγ| [deg]", ".3f"),
+    ("gamma_var_deg2", "γ variance [deg²]", ".4f"), ("gamma_peak_deg", "peak abs(Δγ) [deg]", ".3f"),
 ]
 
 
