@@ -3,8 +3,8 @@
 * ``touchdown_scatter.png`` — touchdown points of every law relative to the
   aim point, with the runway outline (fig. 5.16);
 * ``approach_traces.png`` — height above the runway against the distance to
-  the aim point, with the glide path, and γ against time, one column per law
-  (figs. 5.10–5.12);
+  the aim point, with the glide path, γ against time, and the height above
+  the glide path against the distance, one column per law (figs. 5.10–5.12);
 * ``stick_traces.png`` — pitch and roll stick against time per law (5.13–5.15);
 * ``gamma_traces.png`` — γ − γ_trim against time per law (steady / wind-step
   scenarios, figs. 5.4/5.5, Table 5.4);
@@ -92,13 +92,19 @@ def approach_traces(traces, geometry, path) -> Path:
     plt = _plt()
     laws = sorted(traces)
     n = max(len(laws), 1)
-    fig, axs = plt.subplots(2, n, figsize=(4.5 * n, 6.5), squeeze=False)
+    fig, axs = plt.subplots(3, n, figsize=(4.5 * n, 9.0), squeeze=False)
     for j, law in enumerate(laws):
-        ah, ag = axs[0, j], axs[1, j]
+        ah, ag, ae = axs[0, j], axs[1, j], axs[2, j]
         for tr in traces[law]:
             along, _ = geometry.to_runway(tr["north_m"], tr["east_m"])
-            ah.plot(along, geometry.height_m(tr["altitude_m"]), color=_colour(law), lw=0.8, alpha=0.7)
+            h = geometry.height_m(tr["altitude_m"])
+            ah.plot(along, h, color=_colour(law), lw=0.8, alpha=0.7)
             ag.plot(tr["t_s"], np.degrees(tr["gamma_rad"]), color=_colour(law), lw=0.8, alpha=0.7)
+            ae.plot(along, h - geometry.path_height_m(along), color=_colour(law), lw=0.8, alpha=0.7)
+        ae.axhline(0.0, color="k", ls="--", lw=0.8)
+        ae.set_xlabel("distance past the aim point [m]")
+        ae.set_ylabel("c.g. height above the glide path [m]")
+        ae.grid(True, alpha=0.3)
         a0 = -geometry.start_distance_m
         xs = np.array([a0, 0.0])
         ah.plot(xs, geometry.path_height_m(xs), "k--", lw=0.8, label="glide path")
