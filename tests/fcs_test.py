@@ -163,6 +163,34 @@ def test_full_aft_stick_keeps_alpha_below_the_limiter_limit():
     assert r["alpha"].max() > limit_deg - 1.5, "limiter too conservative: alpha stays far below its limit"
 
 
+def test_roll_stick_commands_roll_rate_and_release_holds_bank():
+    """Lateral stick: roll-rate command (FCS.md §3); β stays small in the roll (sideslip
+    feedback); released, the roll stops and the bank stays."""
+    f = _fdm()
+    f[P.AILERON_CMD_NORM.name] = 0.3
+    r = _run(f, 2.0, {"p": P.P_RADPS.name, "pc": P.CONV_P_CMD_RADPS.name, "beta": P.BETA_RAD.name})
+    pc = r["pc"][-1]
+    assert math.degrees(pc) > 20.0
+    assert np.mean(r["p"][RATE_HZ:]) == pytest.approx(pc, rel=0.15)  # rate follows the command
+    f[P.AILERON_CMD_NORM.name] = 0.0
+    r2 = _run(f, 4.0, {"p": P.P_RADPS.name, "phi": P.PHI_RAD.name, "beta": P.BETA_RAD.name})
+    late = slice(2 * RATE_HZ, None)
+    assert np.max(np.abs(r2["p"][late])) < math.radians(1.0)  # stopped within 2 s
+    assert math.degrees(r2["phi"][-1]) > 45.0  # bank kept, not rolled back
+    assert np.max(np.abs(np.degrees(np.r_[r["beta"], r2["beta"]]))) < 1.0
+
+
+def test_pedal_pulse_sideslip_is_damped():
+    f = _fdm()
+    f[P.RUDDER_CMD_NORM.name] = 0.3
+    r = _run(f, 1.0, {"beta": P.BETA_RAD.name})
+    assert np.max(np.abs(r["beta"])) > math.radians(0.3)  # the pedal does produce sideslip
+    f[P.RUDDER_CMD_NORM.name] = 0.0
+    r2 = _run(f, 6.0, {"beta": P.BETA_RAD.name, "r": P.R_RADPS.name})
+    assert np.max(np.abs(r2["beta"][-RATE_HZ:])) < 0.1 * np.max(np.abs(r["beta"]))
+    assert np.max(np.abs(r2["r"][-RATE_HZ:])) < math.radians(0.5)
+
+
 def test_approach_case_gains_are_scheduled():
     """Gains at the sensed approach point equal the tables' own M 0.281 / 600 m values (FCS.md §7)."""
     import json
