@@ -48,6 +48,26 @@ def test_unusable_output_folder_is_named_before_the_flight(tmp_path, capsys):
     assert "--out" in err and str(blocker / "sub") in err and "Traceback" not in err
 
 
+def test_non_finite_law_command_is_a_named_error(monkeypatch, capsys):
+    from dlc.commands import fly as F
+    from dlc.laws.base import Commands
+
+    class NanLaw:
+        name, rate_hz = "nan-law", 120.0
+
+        def reset(self, meas):
+            pass
+
+        def update(self, meas, pilot):
+            return Commands(canard_rad=0.0, elevator_rad=float("nan") if meas.t_s > 0.5 else 0.0)
+
+    monkeypatch.setattr(F, "_resolve_law", lambda name: (lambda sim, trim, args: [NanLaw()], name, None))
+    rc = cli.main(["fly", "--law", "nan-law", "--duration-s", "2", "--no-plot"])
+    assert rc == 1
+    err = capsys.readouterr().err
+    assert "CommandError" in err and "nan-law" in err and "elevator" in err and "Traceback" not in err
+
+
 def test_no_command_prints_help(capsys):
     assert cli.main([]) == 2
     assert "usage" in capsys.readouterr().out

@@ -259,6 +259,9 @@ def run(args) -> int:
     except ValueError as exc:
         print(f"dlc fly: error: {exc}", file=sys.stderr)
         return 2
+    except RuntimeError as exc:  # dlc.trim.TrimError, dlc.sim.CommandError, dlc.sim.SimulationError
+        print(f"dlc fly: error: {type(exc).__name__}: {exc}", file=sys.stderr)
+        return 1
     if args.json:
         print(json.dumps(summary))
     else:
