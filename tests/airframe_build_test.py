@@ -177,6 +177,27 @@ def test_touchdown_on_the_main_wheels_and_braked_rollout():
     assert all(fdm[f"gear/unit[{k}]/WOW"] == 1 for k in range(3))
 
 
+def test_nose_wheel_steering_turns_on_the_ground():
+    """Taxiing at 10 m/s: right pedal turns right, left pedal left, centred runs straight."""
+    def taxi(pedal):
+        fdm = _load()
+        fdm["ic/h-agl-ft"] = 1.60 / FT
+        fdm["ic/vt-fps"] = 10.0 / FT
+        fdm["ic/theta-deg"] = 0.0
+        fdm["ic/psi-true-deg"] = 0.0
+        fdm.run_ic()
+        fdm["fcs/throttle-cmd-norm"] = 0.15
+        fdm["fcs/rudder-cmd-norm"] = pedal
+        for _ in range(240):
+            fdm.run()
+        assert all(fdm[f"gear/unit[{k}]/WOW"] == 1 for k in range(3))
+        return (fdm["attitude/psi-deg"] + 180.0) % 360.0 - 180.0
+
+    assert abs(taxi(0.0)) < 1.0
+    assert taxi(0.5) > 20.0
+    assert taxi(-0.5) < -20.0
+
+
 def test_product_of_inertia_has_the_admire_sign():
     """At zero rates JSBSim's pdot, rdot solve [Ix -Jxz; -Jxz Iz] [pdot rdot] = [L N] with Jxz = +2500 kg m2."""
     fdm = _load()
