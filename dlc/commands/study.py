@@ -82,13 +82,19 @@ def _common(p: argparse.ArgumentParser) -> None:
 
 
 def register(subparsers) -> None:
-    p = subparsers.add_parser("study", help="headless landing study (or any scenario file): laws × seeds, scored",
-                              description=__doc__.split("\n\n")[1], formatter_class=argparse.RawDescriptionHelpFormatter)
+    p = subparsers.add_parser(
+        "study", help="headless landing study (or any scenario file): laws × seeds, scored",
+        description="Fly scenario files (default scripts/landing_default.toml) for every law and seed with the "
+                    "headless pilot model, score the runs, write results.csv (resumable), figures and "
+                    "summary.md/summary.json under --out/<scenario>. See docs/study.md.")
     p.add_argument("scenarios", nargs="*", metavar="SCENARIO.toml", help="scenario file(s) (default landing_default)")
     p.add_argument("--quick", action="store_true", help="the small version (scripts/landing_quick.toml)")
     _common(p)
     p.set_defaults(func=run)
-    d = subparsers.add_parser("disturbances", help="steady turbulence (Table 5.4) and wind steps (figs. 5.4/5.5)")
+    d = subparsers.add_parser(
+        "disturbances", help="steady turbulence (Table 5.4) and wind steps (figs. 5.4/5.5)",
+        description="Run " + ", ".join(DISTURBANCE_SCENARIOS) + " (hands off) for every law; print γ mean and "
+                    "variance per law. See docs/study.md.")
     _common(d)
     d.set_defaults(func=run_disturbances, scenarios=list(DISTURBANCE_SCENARIOS), quick=False)
 
