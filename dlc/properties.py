@@ -81,6 +81,9 @@ QDOT_RADPS2 = Prop("accelerations/qdot-rad_sec2", "rad/s^2", "r", "pitch acceler
 VDOT_FPS2 = Prop("accelerations/vdot-ft_sec2", "ft/s^2", "r", "body y acceleration")
 WOW = tuple(Prop(f"gear/unit[{i}]/WOW", "0/1", "r", f"weight on wheels of gear unit {i} (0 nose, 1 and 2 mains)") for i in range(3))
 MAIN_GEAR_WOW = WOW[1:]
+STRUCTURE_WOW = tuple(Prop(f"contact/unit[{i}]/WOW", "0/1", "r",
+                           f"ground contact of structural point {i} (3 nose tip, 4 tail, 5/6 wing tips, 7 canopy, 8 fin top)")
+                      for i in range(3, 9))
 THRUST_LBS = Prop("propulsion/engine/thrust-lbs", "lbf", "r", "engine thrust")
 THROTTLE_POS = Prop("fcs/throttle-pos-norm", "-", "r", "throttle position reaching the engine")
 MASS_SLUGS = Prop("inertia/mass-slugs", "slug", "r", "total mass")

@@ -131,6 +131,20 @@ def test_summary_reports_departure_and_touchdown():
     assert td["touchdown"]["sink_rate_mps"] == pytest.approx(1.0)
     air = summarize(_rec([6.0, 6.0], [30, 29], [0, 0]), tp, "x")
     assert air["status"] == "airborne" and air["touchdown"] is None and air["departed"] is None
+    belly = summarize(_rec([6.0, 6.0, 6.0], [3, 2, 1.0], [0, 0, 0]), tp, "x", contact_last=True)
+    assert belly["status"] == "touchdown" and belly["touchdown"]["t_s"] == pytest.approx(2 / 120)
+
+
+def test_gear_up_approach_ends_at_the_first_structural_contact(tmp_path):
+    """Gear up, LQ: the tail meets the runway with the c.g. about 1 m up; the run ends
+    there, before the contact forces pitch the aircraft (direct lift: θ hardly moved)."""
+    from dlc.commands.fly import ApproachScript, fly
+
+    s, rec = fly(law="lq", out=None, plot=False, script=ApproachScript(gear_down=False))
+    assert s["status"] == "touchdown"
+    assert 0.5 < s["final_altitude_agl_m"] < 2.0
+    assert not rec["weight_on_wheels"].any()
+    assert s["max_abs_dtheta_deg"] < 1.0
 
 
 def test_full_scripted_approach_conventional_touches_down(tmp_path):

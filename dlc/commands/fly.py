@@ -8,8 +8,9 @@ The script (:class:`ApproachScript`, all times from the trim):
    slope (−3°) in ``capture_s`` (4 s) and is held;
 4. flare: below ``flare_agl_m`` (15 m above the runway) the reference
    becomes ``flare_gamma_deg`` (−1°);
-5. the run ends at touchdown (weight on the main wheels, or the c.g. at
-   ``0.5`` m above the runway with the gear up), when α leaves the aerodata
+5. the run ends at touchdown (weight on the main wheels; with the gear up
+   the first ground contact of a structural point — tail, wing tip, nose —
+   or the c.g. at ``0.5`` m above the runway), when α leaves the aerodata
    range −10 … 30° (status "departed"), or after ``--duration-s``.
 
 Who holds the stick: with a DLC law (any law of the registry other than
@@ -34,6 +35,7 @@ from pathlib import Path
 
 import numpy as np
 
+from dlc import properties as P
 from dlc.commands import output_folder
 from dlc.laws.base import Measurement, PilotInput
 
@@ -138,14 +140,21 @@ def _resolve_law(name: str):
     raise ValueError(f"unknown law {name!r}; choose from: {', '.join(sorted(set(names) | {'conventional'}))}")
 
 
-def summarize(rec, trim, law: str, touchdown_agl_m: float = 0.5) -> dict:
-    """The summary of an approach record (floats in SI units / degrees)."""
+def summarize(rec, trim, law: str, touchdown_agl_m: float = 0.5, contact_last: bool = False) -> dict:
+    """The summary of an approach record (floats in SI units / degrees).
+
+    ``contact_last``: the run stopped at a ground contact of the structure
+    (gear up); its last sample is then a touchdown too."""
     t = rec["t_s"]
     dtheta = (rec["theta_rad"] - trim.theta_rad) * _R2D
     wow = rec["weight_on_wheels"]
     agl = rec["altitude_agl_m"]
     td_idx = None
-    hit = np.nonzero(wow | (agl <= touchdown_agl_m))[0]
+    touched = wow | (agl <= touchdown_agl_m)
+    if contact_last and len(touched):
+        touched = touched.copy()
+        touched[-1] = True
+    hit = np.nonzero(touched)[0]
     if len(hit):
         td_idx = int(hit[0])
     alpha = rec["alpha_rad"]
@@ -204,13 +213,19 @@ def fly(law: str = "conventional", duration_s: float = 200.0, out=None, surfaces
     sim.set_pilot(ScriptedPilot(script, dlc_law=dlc_law, t0_s=sim.time_s, throttle_trim=trim.throttle_norm),
                   use_throttle=True)
     touchdown_agl = 0.5
+    # gear up: the belly, tail or a wing tip meets the runway before the c.g. is down to 0.5 m
+    structure = tuple(p for p in P.STRUCTURE_WOW if sim.has(p)) if not script.gear_down else ()
+    contact = []
 
     def stop(m: Measurement) -> bool:
+        if structure and any(sim.read(p) > 0.5 for p in structure):
+            contact.append(m.t_s)
+            return True
         return (m.weight_on_wheels or (not script.gear_down and m.altitude_agl_m <= touchdown_agl)
                 or not ALPHA_ENVELOPE_RAD[0] <= m.alpha_rad <= ALPHA_ENVELOPE_RAD[1])
 
     rec = sim.run(duration_s, stop=stop)
-    summary = summarize(rec, trim, flown, touchdown_agl)
+    summary = summarize(rec, trim, flown, touchdown_agl, contact_last=bool(contact))
     if warning:
         summary["warning"] = warning
     summary["law_requested"] = law
