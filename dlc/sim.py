@@ -429,6 +429,10 @@ class Simulator:
         self._tel_funcs: list = []
         self._schedule: tuple = ()
         self._last_pilot = None
+        #: live-pilot inputs that were non-finite (held at the last valid value) / beyond the travel (clipped)
+        self.pilot_invalid_count = 0
+        self.pilot_clipped_count = 0
+        self._last_valid_pilot = PilotInput()
         self._pilot_dirty = True
         self._telemetry: dict[str, float] = {}
         self._telemetry_keys: list[list[tuple[str, str]]] = []
@@ -813,7 +817,33 @@ class Simulator:
         pi = p(meas)
         if not isinstance(pi, PilotInput):
             raise TypeError(f"pilot callable returned {type(pi).__name__} at t = {meas.t_s:.4f} s, expected PilotInput")
-        _check_pilot(pi, meas.t_s)
+        return self._sanitize_pilot(pi)
+
+    def _sanitize_pilot(self, pi: PilotInput) -> PilotInput:
+        """A live pilot's input, made safe: a non-finite field holds its last valid
+        value (counted in :attr:`pilot_invalid_count`), a value beyond the travel is
+        clipped to the stop (counted in :attr:`pilot_clipped_count`)."""
+        last = self._last_valid_pilot
+        vals = []
+        changed = False
+        for name, lo, hi in PILOT_RANGES:
+            v = getattr(pi, name)
+            try:
+                v = float(v)
+            except (TypeError, ValueError):
+                v = math.nan
+            if not math.isfinite(v):
+                self.pilot_invalid_count += 1
+                v = getattr(last, name)
+                changed = True
+            elif v < lo or v > hi:
+                self.pilot_clipped_count += 1
+                v = lo if v < lo else hi
+                changed = True
+            vals.append(v)
+        if changed:
+            pi = PilotInput(*vals)
+        self._last_valid_pilot = pi
         return pi
 
     def step(self) -> Measurement:
@@ -915,9 +945,13 @@ def nan_if_none(x):
     return np.nan if x is None else x
 
 
+#: travel of each PilotInput field (in field order): name, lower stop, upper stop
+PILOT_RANGES = (("pitch_stick", -1.0, 7.0 / 6.0), ("roll_stick", -1.0, 1.0), ("pedal", -1.0, 1.0),
+                ("throttle_lever", 0.0, 1.0))
+
+
 def _check_pilot(p: PilotInput, t_s: float) -> None:
-    for name, lo, hi in (("pitch_stick", -1.0, 7.0 / 6.0), ("roll_stick", -1.0, 1.0), ("pedal", -1.0, 1.0),
-                         ("throttle_lever", 0.0, 1.0)):
+    for name, lo, hi in PILOT_RANGES:
         v = getattr(p, name)
         try:
             ok = math.isfinite(v) and lo - 1e-12 <= v <= hi + 1e-12

@@ -210,13 +210,27 @@ def test_conventional_law_disengages_external_interface(trimmed):
 
 @pytest.mark.parametrize("bad", [PilotInput(pitch_stick=1.5), PilotInput(roll_stick=float("nan")),
                                  PilotInput(throttle_lever=-0.1)])
-def test_bad_pilot_input_rejected(trimmed, bad):
+def test_bad_fixed_pilot_input_rejected(trimmed, bad):
     sim, tp = trimmed
     with pytest.raises(ValueError, match="PilotInput"):
         sim.set_pilot(bad)
-    sim.set_pilot(lambda m: bad)
-    with pytest.raises(ValueError, match="PilotInput"):
-        sim.step()
+
+
+def test_live_pilot_nan_holds_last_valid_and_out_of_travel_clips(trimmed):
+    sim, tp = trimmed
+    sim.set_laws([])
+    seq = iter([PilotInput(pitch_stick=0.3), PilotInput(pitch_stick=float("nan")),
+                PilotInput(pitch_stick=2.0, roll_stick=-3.0), PilotInput(pitch_stick=0.1)])
+    sim.set_pilot(lambda m: next(seq))
+    n_inv, n_clip = sim.pilot_invalid_count, sim.pilot_clipped_count
+    rec = sim.run(4 / 120.0)
+    stick = rec["pilot_pitch_stick"]
+    assert list(stick[:2]) == [0.3, 0.3]  # NaN held at the last valid value
+    assert stick[2] == pytest.approx(7.0 / 6.0) and rec["pilot_roll_stick"][2] == -1.0  # clipped to the stops
+    assert stick[3] == 0.1
+    assert sim.pilot_invalid_count - n_inv == 1
+    assert sim.pilot_clipped_count - n_clip == 2
+    assert np.all(np.isfinite(rec["elevator_pos_rad"] if "elevator_pos_rad" in rec else rec["elevator_rad"]))
 
 
 def test_record_csv_has_units_and_round_trips(trimmed, tmp_path):
