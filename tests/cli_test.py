@@ -81,7 +81,7 @@ def test_fly_json_smoke(tmp_path, capsys):
     s = json.loads(out[0])
     for key in ("law", "duration_s", "final_altitude_m", "max_abs_dtheta_deg", "touchdown"):
         assert key in s
-    assert s["law"] == "conventional"
+    assert s["law"] == "lq"  # the default: a DLC law
     assert s["duration_s"] == pytest.approx(8.0, abs=0.01)
     assert s["touchdown"] is None
     # 3 s of the glide after 5 s level: below the start altitude, nose moved a little

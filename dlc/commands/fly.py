@@ -114,8 +114,8 @@ class ScriptedPilot:
 def register(subparsers) -> None:
     p = subparsers.add_parser("fly", help="fly the scripted approach; write approach.png and approach.csv",
                               description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
-    p.add_argument("--law", default="conventional",
-                   help="control law: conventional (the JSBSim FCS) or a law of the registry (lq, mpc, ...)")
+    p.add_argument("--law", default="lq",
+                   help="control law (default lq): lq, mpc, mpc-osqp, or conventional (the JSBSim FCS)")
     p.add_argument("--out", default="dlc-out", help="output folder (default ./dlc-out)")
     p.add_argument("--duration-s", type=float, default=200.0, help="longest run time after the trim [s] (default 200; touchdown ends it earlier)")
     p.add_argument("--surfaces", choices=("canard0", "blend"), default="canard0", help="trim surface relation")
