@@ -21,9 +21,12 @@ and prints their columns beside the chosen law's (default for an MPC law:
 by side); ``--out`` then draws all laws on the same axes. ``--horizons
 2,5,8`` runs the MPC horizon study instead (thesis §4.2.4,
 :mod:`dlc.laws.fastmpc.horizon`). Demos:
-``--demo-antiwindup`` (thesis figs. 5.28/5.29, on our linear model, canard
-limit reduced so that a step saturates it) and ``--demo-feedforward``
-(fig. 5.27, on the nonlinear aircraft, a = 0 against the default).
+``--demo-antiwindup`` (thesis figs. 5.28/5.29, anti-windup on/off on the
+nonlinear aircraft with a canard rate-saturating step and with the canard
+limited to ±``--canard-limit-deg`` in the law's saturation model,
+:mod:`dlc.analysis.lq_demos`; ``--linear``: the earlier demo on our linear
+model) and ``--demo-feedforward`` (fig. 5.27, on the nonlinear aircraft,
+a = 0 against the default, delta_fwd and delta_aft).
 """
 
 from __future__ import annotations
@@ -388,9 +391,18 @@ def register(subparsers) -> None:
     p.add_argument("--tests", nargs="+", choices=list(STEP_TESTS), help="run only these tests")
     p.add_argument("--duration-s", type=float, default=DURATION_S, help=f"run time per test [s] (default {DURATION_S:g})")
     p.add_argument("--demo-antiwindup", action="store_true",
-                   help="anti-windup on/off demo (figs. 5.28/5.29, linear model) instead of the step tests")
+                   help="anti-windup on/off demo (figs. 5.28/5.29, nonlinear aircraft unless --linear) instead of "
+                        "the step tests")
     p.add_argument("--demo-feedforward", action="store_true",
                    help="feedforward on/off demo (fig. 5.27, nonlinear aircraft, LQ) instead of the step tests")
+    model = p.add_mutually_exclusive_group()
+    model.add_argument("--nonlinear", dest="linear", action="store_false", default=False,
+                       help="--demo-antiwindup on the nonlinear aircraft (the default)")
+    model.add_argument("--linear", dest="linear", action="store_true",
+                       help="--demo-antiwindup on our linear model (canard ±20°, held saturated) instead")
+    p.add_argument("--canard-limit-deg", type=float, default=20.0, metavar="DEG",
+                   help="--demo-antiwindup: canard limit ±DEG (0 < DEG <= 25) in the law's saturation model for "
+                        "the position case (default 20)")
     p.add_argument("--compare", metavar="LAWS",
                    help="comma-separated laws flown beside --law, columns side by side and traces on the same axes, "
                         "or 'none' (default: lq for an MPC law, none otherwise)")
@@ -482,6 +494,15 @@ def _run_horizons(args) -> int:
 
 def _run_demos(args) -> int:
     out = Path(args.out) if args.out else None
+    if args.law != "lq":
+        print(f"dlc steps: the demos are of the LQ law's extensions (--law lq), got --law {args.law}", file=sys.stderr)
+        return 2
+    lim = getattr(args, "canard_limit_deg", 20.0)
+    if not (math.isfinite(lim) and 0.0 < lim <= 25.0):
+        print(f"dlc steps: --canard-limit-deg must be in (0, 25] deg, got {lim}", file=sys.stderr)
+        return 2
+    if not getattr(args, "linear", False):
+        return _run_nonlinear_demos(args, out, lim)
     summary = {}
     if args.demo_antiwindup:
         demo = antiwindup_demo()
@@ -505,4 +526,40 @@ def _run_demos(args) -> int:
             summary["feedforward_plots"] = plot_steps({f"delta_fwd": demo["on"]}, out / "ff_on", "lq") + \
                 plot_steps({f"delta_fwd": demo["off"]}, out / "ff_off", "lq")
     print(json.dumps(summary, indent=2))
+    return 0
+
+
+def _run_nonlinear_demos(args, out, canard_limit_deg: float) -> int:
+    """``--demo-antiwindup`` / ``--demo-feedforward`` on the nonlinear aircraft
+    (:mod:`dlc.analysis.lq_demos`): tables, or JSON with ``--json``; plots and
+    ``demos_lq.json`` into ``--out``."""
+    from dlc.analysis import lq_demos as D
+    from dlc.laws.lq import LQConfig
+
+    summary, texts = {}, []
+    if args.demo_antiwindup:
+        demo = D.antiwindup_nonlinear(canard_limit_deg=canard_limit_deg)
+        aw = {case: {key: D.antiwindup_metrics(r) for key, r in runs.items()} for case, runs in demo.items()}
+        summary["antiwindup_nonlinear"] = aw
+        summary["canard_limit_deg"] = canard_limit_deg
+        texts.append(D.format_antiwindup(aw, canard_limit_deg))
+        if out:
+            summary["antiwindup_plots"] = D.plot_antiwindup_nonlinear(demo, out, canard_limit_deg)
+    if args.demo_feedforward:
+        a_on = LQConfig().feedforward_a
+        demo = D.feedforward_nonlinear(a_on=a_on)
+        summary["feedforward_nonlinear"] = D.feedforward_summary(demo)
+        summary["feedforward_a"] = a_on
+        texts.append(D.format_feedforward(summary["feedforward_nonlinear"], a_on))
+        if out:
+            summary["feedforward_plot"] = D.plot_feedforward_nonlinear(demo, out, a_on)
+    if out:
+        out.mkdir(parents=True, exist_ok=True)
+        (out / "demos_lq.json").write_text(json.dumps(summary, indent=2))
+    if args.json:
+        print(json.dumps(summary, indent=2))
+    else:
+        print("\n\n".join(texts))
+        if out:
+            print(f"wrote {out}")
     return 0
