@@ -20,19 +20,22 @@ CANARD0 = 0.0
 ELEV0 = math.radians(-2.0)
 
 
-def _meas(t, x, u, alpha_trim=ALPHA0):
+def _meas(t, x, u, alpha_trim=ALPHA0, gamma_offset=0.0):
     f = {fl.name: 0.0 for fl in fields(Measurement)}
-    f.update(t_s=t, alpha_rad=ALPHA0 + x[0], q_radps=x[1], theta_rad=THETA0 + x[2], gamma_rad=x[2] - x[0],
+    f.update(t_s=t, alpha_rad=ALPHA0 + x[0], q_radps=x[1], theta_rad=THETA0 + x[2],
+             gamma_rad=x[2] - x[0] + gamma_offset,
              alpha_trim_rad=alpha_trim, canard_rad=u[0], elevator_rad=u[1], weight_on_wheels=False,
              speed_mps=95.0)
     return Measurement(**f)
 
 
-def _fly(law, n, stick, disturbance=None, plant=None):
+def _fly(law, n, stick, disturbance=None, plant=None, gamma_offset=None):
     """Fly ``law`` on its own discrete model (or ``plant`` (A, B)) for n samples.
 
-    stick(k) -> pitch stick; disturbance(k) -> additive state disturbance per sample.
-    Returns arrays of Δγ, Δθ [rad], the commands [rad] and the states.
+    stick(k) -> pitch stick; disturbance(k) -> additive state disturbance per sample;
+    gamma_offset(k) -> measured γ minus θ + α [rad] (a vertical wind: the ground-relative
+    γ differs from the air-relative θ − α). Returns arrays of the measured Δγ, Δθ [rad]
+    and the commands [rad].
     """
     d = law.design.discrete
     A, B = (d.A, d.B) if plant is None else plant
@@ -41,11 +44,12 @@ def _fly(law, n, stick, disturbance=None, plant=None):
     u = u0.copy()
     law.reset(_meas(0.0, x, u))
     g, th, cmds = [], [], []
+    go = gamma_offset if gamma_offset else (lambda k: 0.0)
     for k in range(n):
-        c = law.update(_meas(k * law.dt_s, x, u), PilotInput(pitch_stick=stick(k)))
+        c = law.update(_meas(k * law.dt_s, x, u, gamma_offset=go(k)), PilotInput(pitch_stick=stick(k)))
         u = np.array([c.canard_rad, c.elevator_rad])
         x = A @ x + B @ (u - u0) + (disturbance(k) if disturbance else 0.0)
-        g.append(x[2] - x[0])
+        g.append(x[2] - x[0] + go(k + 1))
         th.append(x[2])
         cmds.append(u)
     return np.array(g), np.array(th), np.array(cmds)
@@ -61,7 +65,25 @@ def test_offset_free_tracking_with_a_constant_disturbance():
     assert abs(math.degrees(g[-1]) - 3.0) < 0.01
     assert abs(math.degrees(th[-1])) < 0.01
     # the disturbance estimate took the constant disturbance
-    assert np.allclose(law.xe[3:], dist, atol=1e-6)
+    assert np.allclose(law.xe[3:6], dist, atol=1e-6)
+    assert law.fallback_count == 0
+
+
+@pytest.mark.parametrize("measure_gamma", [True, False])
+def test_offset_free_in_the_measured_gamma_under_a_vertical_wind(measure_gamma):
+    # a steady downdraft: the measured (ground-relative) γ is the model's θ − α minus w/V
+    off = -math.atan2(3.0, 95.0)
+    law = MPCLaw(MODEL, MPCConfig(measure_gamma=measure_gamma))
+    g, th, u = _fly(law, 600, lambda k: 0.0, gamma_offset=lambda k: off if k >= 30 else 0.0)
+    if measure_gamma:
+        # the filter finds the offset (d_γ) and the target moves α so that the measured γ returns
+        assert abs(law.xe[6] - off) < 1e-6
+        assert abs(math.degrees(g[-1])) < 0.01
+        assert abs(math.degrees(g[29 + 90])) < 0.5 * abs(math.degrees(off))  # half recovered within 3 s
+    else:
+        # the thesis' filter holds θ − α: the measured γ keeps the whole offset
+        assert abs(math.degrees(g[-1]) - math.degrees(off)) < 0.01
+    assert abs(math.degrees(th[-1])) < 0.01  # θ held (DLC) either way
     assert law.fallback_count == 0
 
 

@@ -11,14 +11,22 @@ with a constant disturbance d (4.17)::
 
     [x; d]⁺ = [A I; 0 I] [x; d] + [B; 0] u,   y = [I 0] [x; d]   (all three states measured)
 
-with the gain from the filter DARE (diagonal Qn, Rn, Nn = 0). We use the
+with the gain from the filter DARE (diagonal Qn, Rn, Nn = 0). Our extension
+(``measure_gamma``, default on): the measured flight-path angle (relative to
+the ground, the pilot's γ) is a fourth measurement with its own constant output
+disturbance, γ_meas = θ − α + d_γ (d_γ⁺ = d_γ). Under a vertical wind the
+ground-relative γ differs from the model's air-relative θ − α by w/V; the
+thesis' filter holds θ − α and so leaves that whole difference as a γ error.
+With d̂_γ the target aims θ − α at γ_r − d̂_γ, so the law is offset-free in the
+measured γ (as the LQ law, whose integrator acts on the measured γ). We use the
 filter in its current-estimate form (measurement update with
 M = P Cᵀ (C P Cᵀ + Rn)⁻¹, then the prediction of (4.18); the predictor gain of
 (4.18) is K = A_e M — the same filter, without the one-sample delay). The
 estimate d̂ enters the prediction as the process-noise mean w̄ (3.22).
 
 Steady-state target (3.18)/(4.11): each sample, with r = [θ_r, γ_r] given as
-a state reference [α_r, q_r, θ_r] = [θ_r − γ_r, 0, θ_r] (4.11)::
+a state reference [α_r, q_r, θ_r] = [θ_r − γ_r + d̂_γ, 0, θ_r] (4.11; d̂_γ = 0
+without ``measure_gamma``)::
 
     [A − I  B] [x_r; u_r] = −d̂            (3 rows)
     [I      0] [x_r; u_r] = [α_r; 0; θ_r]  (3 rows)
@@ -115,6 +123,15 @@ class MPCConfig:
         (canard near its limit, unmodelled actuator lag); see docs/mpc.md
     rn : Kalman measurement-noise variances, 3 values for [α, q, θ] (Rn), at
         30 Hz; at another rate Rn = rn / (Ts · 30 Hz)
+    measure_gamma : also measure the flight-path angle γ (``Measurement.gamma_rad``,
+        relative to the ground) with its own constant output disturbance,
+        γ_meas = θ − α + d_γ, so that the law is offset-free in the *measured*
+        γ (the pilot's and the LQ law's γ), not only in the model's air-relative
+        θ − α (our extension of (4.17); see docs/mpc.md). False = the thesis' filter
+    qn_gamma : Kalman process-noise variance of d_γ [rad²] per sample at 30 Hz
+        (scaled with Ts as ``qn``)
+    rn_gamma : Kalman measurement-noise variance of the γ measurement [rad²] at
+        30 Hz (scaled with 1/Ts as ``rn``)
     model_actuators : predict with the first-order actuators too (states
         [α, q, θ, δc, δe], inputs the commands, surface positions measured);
         the thesis' model has no actuators (False). Recommended above 30 Hz,
@@ -147,6 +164,9 @@ class MPCConfig:
     residual_fail: float = 1e4
     qn: tuple = (1e-6, 1e-6, 1e-6, 1e-8, 1e-8, 1e-9)
     rn: tuple = (1e-6, 1e-6, 1e-6)
+    measure_gamma: bool = True
+    qn_gamma: float = 1e-7
+    rn_gamma: float = 1e-6
     model_actuators: bool = False
     actuator_tau_s: float = 0.05
     target_dyn_weight: float = 1e4
@@ -184,6 +204,10 @@ class MPCConfig:
         _finite("residual_fail", self.residual_fail, 0.0, 1e12, lo_open=True)
         _diag("qn", self.qn, 6)
         _diag("rn", self.rn, 3)
+        if not isinstance(self.measure_gamma, bool):
+            raise ValueError(f"measure_gamma must be a bool, got {self.measure_gamma!r}")
+        _finite("qn_gamma", self.qn_gamma, 0.0, 1e10, lo_open=True)
+        _finite("rn_gamma", self.rn_gamma, 0.0, 1e10, lo_open=True)
         if not isinstance(self.model_actuators, bool):
             raise ValueError(f"model_actuators must be a bool, got {self.model_actuators!r}")
         _finite("actuator_tau_s", self.actuator_tau_s, 0.0, 1.0, lo_open=True)
@@ -258,8 +282,9 @@ class MPCDesign:
     model : continuous 3-state model; discrete : the prediction model (3 states, or
         5 with the actuators) discretised (ZOH) at Ts
     problem : the QP data (:class:`dlc.laws.fastmpc.problem.MPCProblem`)
-    Ae, Be, Ce : the disturbance-augmented model (4.17)
-    M_kf : Kalman measurement-update gain (6 × 3); K_kf = Ae M_kf is (4.18)'s gain
+    Ae, Be, Ce : the disturbance-augmented model (4.17), state [x; d; d_γ] (d_γ and the
+        γ output row only with ``measure_gamma``)
+    M_kf : Kalman measurement-update gain ((2 nx + 1) × (nx + 1), or 2 nx × nx); K_kf = Ae M_kf is (4.18)'s gain
     T_target : least-squares target map, [x_r; u_r] = T_target @ [−d̂; α_r; 0; θ_r]
     config : MPCConfig
     """
@@ -314,10 +339,22 @@ def design_mpc(model: LinearModel, config: MPCConfig | None = None) -> MPCDesign
     pb = build_problem(A, B, np.diag([cfg.q_theta, cfg.q_gamma]), np.diag([cfg.r_canard, cfg.r_elevator]),
                        int(cfg.horizon), dt, cfg.lower_rad, cfg.upper_rad, np.full(2, cfg.rate_radps), M=M,
                        reg=cfg.reg)
-    # Kalman filter on the disturbance-augmented model (4.17), DARE (3.21) with Nn = 0
-    Ae = np.block([[A, np.eye(nx)], [np.zeros((nx, nx)), np.eye(nx)]])
-    Be = np.vstack([B, np.zeros((nx, m))])
-    Ce = np.hstack([np.eye(nx), np.zeros((nx, nx))])
+    # Kalman filter on the disturbance-augmented model (4.17), DARE (3.21) with Nn = 0;
+    # with measure_gamma one more state d_γ (constant) and one more output
+    # γ_meas = θ − α + d_γ (our extension, docs/mpc.md)
+    ng = 1 if cfg.measure_gamma else 0
+    ne = 2 * nx + ng
+    Ae = np.eye(ne)
+    Ae[:nx, :nx] = A
+    Ae[:nx, nx:2 * nx] = np.eye(nx)
+    Be = np.vstack([B, np.zeros((nx + ng, m))])
+    Ce = np.zeros((nx + ng, ne))
+    Ce[:nx, :nx] = np.eye(nx)
+    if ng:
+        Ce[nx, :nx] = M[1]  # γ = θ − α
+        Ce[nx, 2 * nx] = 1.0  # + d_γ
+        qn = qn + [cfg.qn_gamma]
+        rn = rn + [cfg.rn_gamma]
     scale = dt * 30.0  # qn, rn are given at 30 Hz: sampled continuous noise, Qn ∝ Ts, Rn ∝ 1/Ts
     Qn = np.diag(qn) * scale
     Rn = np.diag(rn) / scale
@@ -393,7 +430,8 @@ class MPCLaw:
 
     def _zero(self):
         self.nx = self.design.discrete.A.shape[0]
-        self.xe = np.zeros(2 * self.nx)  # [x̂; d̂]
+        self.ng = 1 if self.config.measure_gamma else 0
+        self.xe = np.zeros(2 * self.nx + self.ng)  # [x̂; d̂; d̂_γ]
         self.u_dev = np.zeros(2)  # applied command, deviation from u0
         self.u0 = np.zeros(2)
         self.theta0_rad = 0.0
@@ -446,7 +484,7 @@ class MPCLaw:
         x[1] = meas.q_radps  # Δα = Δθ = 0, surfaces at u0 (Δδ = 0)
         A = self.design.discrete.A
         self.xe[:self.nx] = x
-        self.xe[self.nx:] = x - A @ x  # x is a steady state with u = 0
+        self.xe[self.nx:2 * self.nx] = x - A @ x  # x is a steady state with u = 0; d̂_γ = 0
         self.x_meas = x
         self.solver.reset()
         self._lq_engaged = False
@@ -460,7 +498,7 @@ class MPCLaw:
         """One sample: filter, target, solve, fallback, limits."""
         if not self._engaged:
             self.reset(meas)
-        vals = (meas.alpha_rad, meas.q_radps, meas.theta_rad)
+        vals = (meas.alpha_rad, meas.q_radps, meas.theta_rad) + ((meas.gamma_rad,) if self.ng else ())
         if not all(math.isfinite(v) for v in vals):
             self.invalid_count += 1
             return self._commands()
@@ -470,23 +508,28 @@ class MPCLaw:
         y = [meas.alpha_rad - a_trim - self.alpha_bias_rad, meas.q_radps, meas.theta_rad - self.theta0_rad]
         if self.nx == 5:
             y += [meas.canard_rad - self.u0[0], meas.elevator_rad - self.u0[1]]
+        if self.ng:
+            y.append(meas.gamma_rad - self.gamma0_rad)  # measured Δγ (relative to the ground)
         y = np.array(y)
         if not np.all(np.isfinite(y)):
             self.invalid_count += 1
             return self._commands()
         nx = self.nx
-        self.x_meas = y
+        self.x_meas = y[:nx]
         # Kalman: measurement update of the prediction made last sample (4.18)
-        xe = self.xe + d.M_kf @ (y - self.xe[:nx])
+        xe = self.xe + d.M_kf @ (y - d.Ce @ self.xe)
         if not np.all(np.isfinite(xe)):
             self.invalid_count += 1
-            xe = np.concatenate([y, np.zeros(nx)])
+            xe = np.concatenate([y[:nx], np.zeros(nx + self.ng)])
         self.xe = xe
         x_hat = xe[:nx]
-        d_hat = xe[nx:]
-        # target (3.18)/(4.11), least squares
+        d_hat = xe[nx:2 * nx]
+        # target (3.18)/(4.11), least squares; with the γ measurement the model's
+        # γ = θ − α is aimed at γ_r − d̂_γ, so that the measured γ reaches γ_r
         r_theta = 0.0
         r_gamma = self.gamma_ref_rad - self.gamma0_rad
+        if self.ng:
+            r_gamma -= xe[2 * nx]
         rhs = np.concatenate([-d_hat, [r_theta - r_gamma, 0.0, r_theta]])
         t = d.T_target @ rhs
         xr, ur = t[:nx], t[nx:]
@@ -590,6 +633,7 @@ class MPCLaw:
             "mpc_dhat_alpha": float(self.xe[self.nx]),
             "mpc_dhat_q": float(self.xe[self.nx + 1]),
             "mpc_dhat_theta": float(self.xe[self.nx + 2]),
+            "mpc_dhat_gamma": float(self.xe[2 * self.nx]) if self.ng else 0.0,
             "mpc_status": float(STATUS_NAMES.index(self.status)) if self.status in STATUS_NAMES else -1.0,
             "mpc_iterations": float(self.iterations),
             "mpc_residual": float(self.residual),
