@@ -84,7 +84,10 @@ def test_write_creates_system_file(tmp_path):
 
 @pytest.mark.parametrize("kw", [dict(variant="B"), dict(ari_sign=0.5), dict(computer_delay_s=-0.01),
                                 dict(alpha_limiter="hard"), dict(alpha_max_cap_deg=45.0),
-                                dict(alpha_limiter_gain_per_s=0.0)])
+                                dict(alpha_limiter_gain_per_s=0.0), dict(limiter_alpha_dot_gain=-1.0),
+                                dict(limiter_damping_band_deg=20.0), dict(limiter_gamma_ff=1.5),
+                                dict(limiter_gain_qbar_exponent=3.0), dict(low_speed_gain_max=0.5),
+                                dict(low_speed_mach=0.0), dict(canard_excess_gain=-1.0)])
 def test_config_rejects_bad_values(kw):
     name = next(iter(kw))
     with pytest.raises(ValueError, match=name):
@@ -161,6 +164,42 @@ def test_full_aft_stick_keeps_alpha_below_the_limiter_limit():
     assert r["qs"][-1] == pytest.approx(math.radians(0.285104 * 80.0), rel=1e-3)
     assert r["alpha"].max() < limit_deg + 0.5
     assert r["alpha"].max() > limit_deg - 1.5, "limiter too conservative: alpha stays far below its limit"
+
+
+@pytest.mark.parametrize("throttle", [TRIM_THROTTLE, 0.78], ids=["trim-throttle", "throttle-0.78"])
+def test_full_aft_stick_held_30_s_keeps_alpha_at_the_limit(throttle):
+    """Full aft stick held for 30 s from the approach trim (docs/fcs.md §2): the
+    aircraft zooms, bleeds its speed (to ~23 m/s at the trim throttle, where the
+    elevons and the canard both reach their nose-down limits) and goes over;
+    alpha never passes the limit by more than 0.5 deg, the aircraft does not
+    depart, and alpha sits at the limit at the end."""
+    f = _fdm(throttle=throttle)
+    limit_deg = math.degrees(f[P.CONV_ALPHA_MAX_RAD.name])
+    f[P.ELEVATOR_CMD_NORM.name] = -1.0
+    r = _run(f, 30.0, {"alpha": P.ALPHA_RAD.name, "v": P.VT_FPS.name, "theta": P.THETA_RAD.name,
+                       "canard": P.CANARD_POS_DEG.name, "h": P.H_SL_M.name})
+    alpha = np.degrees(r["alpha"])
+    v = r["v"] * FT
+    t = (np.arange(len(alpha)) + 1) / RATE_HZ
+    assert np.all(np.isfinite(alpha))
+    assert alpha.max() < limit_deg + 0.5
+    assert alpha.max() > limit_deg - 1.5, "limiter too conservative"
+    assert np.all(alpha[t > 3.0] > 10.0), "alpha dropped away from the limit (oscillation or departure)"
+    assert np.all(np.abs(alpha[t > 25.0] - limit_deg) < 1.5), "alpha not held near the limit at the end"
+    assert v.min() > 15.0 and r["h"].min() > 300.0
+    assert math.degrees(r["theta"].max()) > 50.0  # it did zoom: the case is a real low-speed test
+    if throttle == TRIM_THROTTLE:
+        assert v.min() < 35.0
+        # the canard takes over when the elevons saturate nose-down (daisy chain)
+        assert r["canard"].min() < -20.0
+
+
+def test_low_speed_schedule_is_off_at_the_approach_point():
+    """The dynamic-pressure schedule acts only below M 0.22, so the approach-case law is ADMIRE's."""
+    f = _fdm()
+    _run(f, 0.5, {})
+    assert f[P.CONV_LOW_SPEED_GAIN.name] == pytest.approx(1.0)
+    assert f[P.CONV_ELEVATOR_EXCESS_DEG.name] == pytest.approx(0.0)
 
 
 def test_roll_stick_commands_roll_rate_and_release_holds_bank():

@@ -87,6 +87,37 @@ class FcsConfig:
         The ADMIRE 28° cannot be held at approach speed: with canard 0 the
         elevons cannot trim beyond α ≈ 26° and the canard share of the control
         selector is too small to help in time (docs/fcs.md).
+    limiter_alpha_dot_gain : float
+        Extra α̇ damping of the soft limiter near the limit (dimensionless):
+        the upper bound becomes ``q − (1 + Kd·w)·α̇ + K·(α_max − α)``, w rising
+        linearly from 0 to 1 over the last ``limiter_damping_band_deg`` below
+        α_max (so the pull-up far from the limit is as quick as before).
+    limiter_damping_band_deg : float
+        Width of that band, deg (0: Kd everywhere).
+    limiter_gamma_ff : float
+        0…1. While the limiter cuts the stick, the integrator takes
+        ``ff·kq·Δγ̇`` every frame (γ̇ = q − α̇): the q damping is referenced to
+        the flight-path rate, so a changing γ̇ (speed bleeding off in a zoom)
+        does not pull α off its limit. Bumpless by construction.
+    limiter_gain_qbar_exponent : float
+        K is divided by ``low-speed-gain ** exponent`` (slower approach to the
+        limit when the dynamic pressure, hence the braking moment, is low).
+    low_speed_gain_max : float
+        Dynamic-pressure schedule below the lowest design Mach of the ADMIRE
+        tables: the whole q-mode output (proportional part and integrator) is
+        multiplied by ``(low_speed_mach / M)²`` (= q̄_ref/q̄ at the same
+        altitude), capped at this value; 1 on the ground and at M ≥
+        ``low_speed_mach``. 1 disables it.
+    low_speed_mach : float
+        Mach below which that schedule acts (ADMIRE's lowest design point 0.22).
+    canard_excess_gain : float
+        Daisy chain: the part of the symmetric elevon command beyond the elevon
+        limits goes to the canard with this gain and the opposite sign (at high
+        α the canard is as effective per degree as the elevons; ADMIRE's
+        selector gives it only 1/3). 0 disables it.
+    integrator_anti_windup : bool
+        Hold the pitch integrator when it would drive further into saturation
+        (elevons and canard — with the daisy chain — at their limits).
     trim_integrator_gain_rad : float
         While JSBSim's integration is suspended (``simulation/dt`` = 0: JSBSim
         trim, ``run_ic``) and no external law is engaged, the stick rate command
@@ -106,6 +137,14 @@ class FcsConfig:
     alpha_limiter_gain_per_s: float = 1.0
     alpha_max_cap_deg: float = 22.0
     trim_integrator_gain_rad: float = 1.0
+    limiter_alpha_dot_gain: float = 4.0
+    limiter_damping_band_deg: float = 5.0
+    limiter_gamma_ff: float = 1.0
+    limiter_gain_qbar_exponent: float = 1.0
+    low_speed_gain_max: float = 4.0
+    low_speed_mach: float = 0.22
+    canard_excess_gain: float = 1.0
+    integrator_anti_windup: bool = True
 
     def __post_init__(self):
         if self.alpha_limiter not in ("soft", "admire"):
@@ -118,6 +157,20 @@ class FcsConfig:
         if not 0.1 <= self.alpha_limiter_gain_per_s <= 10.0:
             raise ValueError("FcsConfig.alpha_limiter_gain_per_s must be in [0.1, 10] 1/s, "
                              f"got {self.alpha_limiter_gain_per_s!r}")
+        if not 0.0 <= self.limiter_alpha_dot_gain <= 10.0:
+            raise ValueError(f"FcsConfig.limiter_alpha_dot_gain must be in [0, 10], got {self.limiter_alpha_dot_gain!r}")
+        if not 0.0 <= self.limiter_damping_band_deg <= 15.0:
+            raise ValueError(f"FcsConfig.limiter_damping_band_deg must be in [0, 15] deg, got {self.limiter_damping_band_deg!r}")
+        if not 0.0 <= self.limiter_gamma_ff <= 1.0:
+            raise ValueError(f"FcsConfig.limiter_gamma_ff must be in [0, 1], got {self.limiter_gamma_ff!r}")
+        if not 0.0 <= self.limiter_gain_qbar_exponent <= 2.0:
+            raise ValueError(f"FcsConfig.limiter_gain_qbar_exponent must be in [0, 2], got {self.limiter_gain_qbar_exponent!r}")
+        if not 1.0 <= self.low_speed_gain_max <= 10.0:
+            raise ValueError(f"FcsConfig.low_speed_gain_max must be in [1, 10], got {self.low_speed_gain_max!r}")
+        if not 0.05 <= self.low_speed_mach <= 0.6:
+            raise ValueError(f"FcsConfig.low_speed_mach must be in [0.05, 0.6], got {self.low_speed_mach!r}")
+        if not 0.0 <= self.canard_excess_gain <= 3.0:
+            raise ValueError(f"FcsConfig.canard_excess_gain must be in [0, 3], got {self.canard_excess_gain!r}")
         if self.variant not in ("plain", "A"):
             raise ValueError(f"FcsConfig.variant must be 'plain' or 'A', got {self.variant!r}")
         if self.ari_sign not in (1.0, -1.0):
@@ -342,6 +395,11 @@ def _longitudinal(cfg: FcsConfig, misc: dict) -> str:
     wow = "<ge>" + _p("gear/wow") + _v(0.5) + "</ge>"
     out += _fn("dalpha", "<ifthen>" + wow + _v(0.0) + _diff(_p(S + "alpha-rad"), _p(C + "alpha-trim-rad")) + "</ifthen>",
                C + "dalpha-rad")
+    if cfg.low_speed_gain_max > 1.0:
+        # dynamic-pressure schedule below the lowest design Mach: gain (M_ref/M)^2, capped, 1 on the ground
+        ratio = "<pow><quotient>" + _v(cfg.low_speed_mach) + "<max>" + _p(S + "mach") + _v(0.01) + "</max></quotient>" + _v(2.0) + "</pow>"
+        out += _fn("low-speed-gain", "<ifthen>" + wow + _v(1.0) + "<min><max>" + ratio + _v(1.0) + "</max>"
+                   + _v(cfg.low_speed_gain_max) + "</min></ifthen>", C + "low-speed-gain")
     # no stick rate command while the integration is suspended (trim mode, see the integrator)
     out += _fn("q-stick", "<ifthen><le>" + _p("simulation/dt") + _v(0.0) + "</le>" + _v(0.0)
                + _prod(_p(C + "pitch-stick-force-N"), _v(kq_stick)) + "</ifthen>", C + "q-stick-radps")
@@ -364,11 +422,27 @@ def _longitudinal(cfg: FcsConfig, misc: dict) -> str:
     else:
         # soft limiter: alpha_dot <= K (alpha_max - alpha), alpha_dot >= K (alpha_min - alpha);
         # q - alpha_dot is the kinematic flight-path rate (exact q_hold)
-        gamma_dot = _diff(_p(S + "q-radps"), _p(S + "alpha-dot-radps"))
+        out += _fn("gamma-dot", _diff(_p(S + "q-radps"), _p(S + "alpha-dot-radps")), C + "gamma-dot-radps")
+        gamma_dot = _p(C + "gamma-dot-radps")
         K = _v(cfg.alpha_limiter_gain_per_s)
+        if cfg.limiter_gain_qbar_exponent and cfg.low_speed_gain_max > 1.0:
+            out += _fn("alpha-limiter-gain", _prod(K, "<pow>" + _p(C + "low-speed-gain") + _v(-cfg.limiter_gain_qbar_exponent) + "</pow>"),
+                       C + "alpha-limiter-gain-per-s")
+            K = _p(C + "alpha-limiter-gain-per-s")
         out += _fn("alpha-max-soft", "<min>" + _p(C + "sched/alpha-max-rad") + _v(math.radians(cfg.alpha_max_cap_deg))
                    + "</min>", C + "alpha-max-rad")
-        out += _fn("q-limit-up", _sum(gamma_dot, _prod(K, _diff(_p(C + "alpha-max-rad"), _p(S + "alpha-rad")))),
+        if cfg.limiter_alpha_dot_gain:
+            kd = _v(cfg.limiter_alpha_dot_gain)
+            if cfg.limiter_damping_band_deg > 0:
+                band = math.radians(cfg.limiter_damping_band_deg)
+                w = ("<max><min><quotient>" + _sum(_diff(_p(S + "alpha-rad"), _p(C + "alpha-max-rad")), _v(band)) + _v(band)
+                     + "</quotient>" + _v(1.0) + "</min>" + _v(0.0) + "</max>")
+                out += _fn("alpha-dot-gain", _prod(kd, w), C + "limiter-alpha-dot-gain")
+                kd = _p(C + "limiter-alpha-dot-gain")
+            gamma_dot_up = _diff(gamma_dot, _prod(kd, _p(S + "alpha-dot-radps")))
+        else:
+            gamma_dot_up = gamma_dot
+        out += _fn("q-limit-up", _sum(gamma_dot_up, _prod(K, _diff(_p(C + "alpha-max-rad"), _p(S + "alpha-rad")))),
                    C + "q-limit-up-radps")
         out += _fn("q-limit-down", _sum(gamma_dot, _prod(K, _diff(_p(C + "sched/alpha-min-rad"), _p(S + "alpha-rad")))),
                    C + "q-limit-down-radps")
@@ -395,8 +469,21 @@ def _longitudinal(cfg: FcsConfig, misc: dict) -> str:
     out += _fn("uq-nzmode", uq_nz, C + "uq-nzmode-rad")
     out += _fn("uq-prop", _sum(_prod(_p(C + "sched/w-q"), _p(C + "uq-qmode-rad")),
                                _prod(_diff(_v(1.0), _p(C + "sched/w-q")), _p(C + "uq-nzmode-rad"))), C + "uq-prop-rad")
+    tot = cfg.low_speed_gain_max > 1.0
+
+    def unscale(x):
+        return "<quotient>" + x + _p(C + "low-speed-gain") + "</quotient>" if tot else x
     idot = _sum(_prod(_v(-m["ci"]), _p(C + "sched/w-q"), _p(C + "sched/ki"), _p(C + "e-q-radps")),
                 _prod(_v(-m["nzi"]), _diff(_v(1.0), _p(C + "sched/w-q")), _p(C + "sched/nz-i"), _p(C + "e-nz-g")))
+    if cfg.integrator_anti_windup:
+        # no integration further into saturation: elevons (and canard) at their nose-down / nose-up limits
+        elo, ehi = SURFACE_LIMITS["elevon"][:2]
+        clo, chi = SURFACE_LIMITS["canard"][:2]
+        sat_down = ("<and><ge>" + _p(C + "elevator-cmd-deg") + _v(ehi) + "</ge><le>" + _p(C + "canard-cmd-deg")
+                    + _v(clo if cfg.canard_excess_gain > 0 else 1e9) + "</le><lt>" + idot + _v(0.0) + "</lt></and>")
+        sat_up = ("<and><le>" + _p(C + "elevator-cmd-deg") + _v(elo) + "</le><ge>" + _p(C + "canard-cmd-deg")
+                  + _v(chi if cfg.canard_excess_gain > 0 else -1e9) + "</ge><gt>" + idot + _v(0.0) + "</gt></and>")
+        idot = "<ifthen><or>" + sat_down + sat_up + "</or>" + _v(0.0) + idot + "</ifthen>"
     out += _fn("integrator-rate", idot, C + "integrator-rate")
     # tracking target: least-squares u_q giving the external symmetric commands (FCS.md §9)
     qc, qe = _p(C + "sched/pitch-to-canard"), _p(C + "sched/pitch-to-elevon")
@@ -404,23 +491,34 @@ def _longitudinal(cfg: FcsConfig, misc: dict) -> str:
         _prod(qc, _diff(_prod(_p("fcs/ext/canard-cmd-deg"), _v(math.pi / 180.0)), _p(C + "sched/u0-canard-rad"))),
         _prod(qe, _diff(_prod(_p("fcs/ext/elevator-cmd-deg"), _v(math.pi / 180.0)), _p(C + "sched/u0-elevon-rad"))))
         + _sum(_prod(qc, qc), _prod(qe, qe)) + "</quotient>")
-    out += _fn("integrator-target", _diff(target_uq, _p(C + "uq-prop-rad")), C + "integrator-target-rad")
+    out += _fn("integrator-target", _diff(unscale(target_uq), _p(C + "uq-prop-rad")), C + "integrator-target-rad")
     I = _p(C + "integrator-rad")
     dt = _p("simulation/dt")
     # priority: external law engaged (track) > integration suspended (JSBSim trim, run_ic:
     # the pitch stick sets the integrator, like a trim wheel) > on ground (follow the same
     # direct-link value with a time constant) > integrate
     direct = _prod(_v(-cfg.trim_integrator_gain_rad), _sum(_p("fcs/elevator-cmd-norm"), _p("fcs/pitch-trim-cmd-norm")))
+    ff = []
+    if cfg.limiter_gamma_ff and cfg.alpha_limiter == "soft":
+        # while the limiter cuts the stick, the q damping is referenced to the flight-path rate:
+        # the integrator takes kq * (change of gamma_dot) (bumpless by construction)
+        active = ("<gt><abs>" + _diff(_p(C + "q-cmd-radps"), _p(C + "q-stick-radps")) + "</abs>" + _v(1e-6) + "</gt>")
+        out += _fn("alpha-limit-active", "<ifthen>" + active + _v(1.0) + _v(0.0) + "</ifthen>", C + "alpha-limit-active")
+        ff = [_prod(_v(cfg.limiter_gamma_ff), _p(C + "alpha-limit-active"), _p(C + "sched/w-q"), _p(C + "sched/kq"),
+                    _diff(_p(C + "gamma-dot-radps"), _p(C + "gamma-dot-prev-radps")))]
     integ = ("<ifthen><ge>" + _p("fcs/ext/pitch-engage") + _v(0.5) + "</ge>"
              + _p(C + "integrator-target-rad")
              + "<ifthen><le>" + dt + _v(0.0) + "</le>"
-             + _diff(direct, _p(C + "uq-prop-rad"))  # u_q = direct exactly, decoupled from alpha
+             + _diff(unscale(direct), _p(C + "uq-prop-rad"))  # u_q = direct exactly, decoupled from alpha
              + "<ifthen>" + wow
              + _sum(I, _prod("<quotient>" + dt + _v(cfg.integrator_ground_tau_s) + "</quotient>", _diff(direct, I)))
-             + _sum(I, _prod(dt, _p(C + "integrator-rate")))
+             + _sum(I, _prod(dt, _p(C + "integrator-rate")), *ff)
              + "</ifthen></ifthen></ifthen>")
     out += _fn("integrator", integ, C + "integrator-rad")
-    out += _fn("uq", _sum(_p(C + "uq-prop-rad"), I), C + "uq-rad")
+    uq = _sum(_p(C + "uq-prop-rad"), I)
+    out += _fn("uq", _prod(_p(C + "low-speed-gain"), uq) if tot else uq, C + "uq-rad")
+    if ff:
+        out += _fn("gamma-dot-prev", _p(C + "gamma-dot-radps"), C + "gamma-dot-prev-radps")
     out += "  </channel>\n\n"
     return out
 
@@ -465,10 +563,16 @@ def _allocation(cfg: FcsConfig) -> str:
     r2d = 180.0 / math.pi
     delay = (f'      <delay type="time">{_f(cfg.computer_delay_s)}</delay>\n' if cfg.computer_delay_s > 0 else "")
     out = '  <channel name="allocation">\n'
-    out += _fn("conv-canard", _prod(_sum(_p(C + "sched/u0-canard-rad"), _prod(_p(C + "sched/pitch-to-canard"), _p(C + "uq-rad"))),
-                                    _v(r2d)), C + "canard-cmd-deg")
     out += _fn("conv-elevator", _prod(_sum(_p(C + "sched/u0-elevon-rad"), _prod(_p(C + "sched/pitch-to-elevon"), _p(C + "uq-rad"))),
                                       _v(r2d)), C + "elevator-cmd-deg")
+    canard = _prod(_sum(_p(C + "sched/u0-canard-rad"), _prod(_p(C + "sched/pitch-to-canard"), _p(C + "uq-rad"))), _v(r2d))
+    if cfg.canard_excess_gain > 0:
+        elo, ehi = SURFACE_LIMITS["elevon"][:2]
+        e = _p(C + "elevator-cmd-deg")
+        excess = _diff(e, "<max><min>" + e + _v(ehi) + "</min>" + _v(elo) + "</max>")
+        out += _fn("elevator-excess", excess, C + "elevator-excess-deg")
+        canard = _diff(canard, _prod(_v(cfg.canard_excess_gain), _p(C + "elevator-excess-deg")))
+    out += _fn("conv-canard", canard, C + "canard-cmd-deg")
     out += _fn("conv-aileron", _prod(_v(0.5 * r2d), _p(C + "up-rad")), C + "aileron-cmd-deg")
     out += _fn("conv-rudder", _prod(_v(0.5 * r2d), _p(C + "ubeta-rad")), C + "rudder-cmd-deg")
     for n in ("canard", "elevator", "aileron", "rudder"):
@@ -547,7 +651,7 @@ def _declarations() -> str:
         ("fcs/ext/pitch-engage", 0), ("fcs/ext/canard-cmd-deg", 0), ("fcs/ext/elevator-cmd-deg", 0),
         ("fcs/ext/lateral-engage", 0), ("fcs/ext/aileron-cmd-deg", 0), ("fcs/ext/rudder-cmd-deg", 0),
         ("fcs/ext/throttle-engage", 0), ("fcs/ext/throttle-cmd-norm", 0),
-        ("fcs/le-flap-cmd-deg", 0), ("fcs/conv/integrator-rad", 0),
+        ("fcs/le-flap-cmd-deg", 0), ("fcs/conv/integrator-rad", 0), ("fcs/conv/gamma-dot-prev-radps", 0),
     ] + [(f"fcs/sens/{n}-ref", 0) for n in ("alpha", "alpha-dot", "beta", "h", "vt", "p", "q", "r", "nz", "theta", "phi")]
     return "".join(f'  <property value="{v}">{n}</property>\n' for n, v in names) + "\n"
 

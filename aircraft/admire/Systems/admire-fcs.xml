@@ -34,6 +34,7 @@
   <property value="0">fcs/ext/throttle-cmd-norm</property>
   <property value="0">fcs/le-flap-cmd-deg</property>
   <property value="0">fcs/conv/integrator-rad</property>
+  <property value="0">fcs/conv/gamma-dot-prev-radps</property>
   <property value="0">fcs/sens/alpha-ref</property>
   <property value="0">fcs/sens/alpha-dot-ref</property>
   <property value="0">fcs/sens/beta-ref</property>
@@ -857,6 +858,12 @@
       </function>
       <output>fcs/conv/dalpha-rad</output>
     </fcs_function>
+    <fcs_function name="low-speed-gain">
+      <function>
+        <ifthen><ge><property>gear/wow</property><value>0.5</value></ge><value>1</value><min><max><pow><quotient><value>0.22</value><max><property>fcs/sens/mach</property><value>0.01</value></max></quotient><value>2</value></pow><value>1</value></max><value>4</value></min></ifthen>
+      </function>
+      <output>fcs/conv/low-speed-gain</output>
+    </fcs_function>
     <fcs_function name="q-stick">
       <function>
         <ifthen><le><property>simulation/dt</property><value>0</value></le><value>0</value><product><property>fcs/conv/pitch-stick-force-N</property><value>0.004976003511</value></product></ifthen>
@@ -869,21 +876,39 @@
       </function>
       <output>fcs/conv/q-hold-radps</output>
     </fcs_function>
+    <fcs_function name="gamma-dot">
+      <function>
+        <difference><property>fcs/sens/q-radps</property><property>fcs/sens/alpha-dot-radps</property></difference>
+      </function>
+      <output>fcs/conv/gamma-dot-radps</output>
+    </fcs_function>
+    <fcs_function name="alpha-limiter-gain">
+      <function>
+        <product><value>1</value><pow><property>fcs/conv/low-speed-gain</property><value>-1</value></pow></product>
+      </function>
+      <output>fcs/conv/alpha-limiter-gain-per-s</output>
+    </fcs_function>
     <fcs_function name="alpha-max-soft">
       <function>
         <min><property>fcs/conv/sched/alpha-max-rad</property><value>0.3839724354</value></min>
       </function>
       <output>fcs/conv/alpha-max-rad</output>
     </fcs_function>
+    <fcs_function name="alpha-dot-gain">
+      <function>
+        <product><value>4</value><max><min><quotient><sum><difference><property>fcs/sens/alpha-rad</property><property>fcs/conv/alpha-max-rad</property></difference><value>0.0872664626</value></sum><value>0.0872664626</value></quotient><value>1</value></min><value>0</value></max></product>
+      </function>
+      <output>fcs/conv/limiter-alpha-dot-gain</output>
+    </fcs_function>
     <fcs_function name="q-limit-up">
       <function>
-        <sum><difference><property>fcs/sens/q-radps</property><property>fcs/sens/alpha-dot-radps</property></difference><product><value>1</value><difference><property>fcs/conv/alpha-max-rad</property><property>fcs/sens/alpha-rad</property></difference></product></sum>
+        <sum><difference><property>fcs/conv/gamma-dot-radps</property><product><property>fcs/conv/limiter-alpha-dot-gain</property><property>fcs/sens/alpha-dot-radps</property></product></difference><product><property>fcs/conv/alpha-limiter-gain-per-s</property><difference><property>fcs/conv/alpha-max-rad</property><property>fcs/sens/alpha-rad</property></difference></product></sum>
       </function>
       <output>fcs/conv/q-limit-up-radps</output>
     </fcs_function>
     <fcs_function name="q-limit-down">
       <function>
-        <sum><difference><property>fcs/sens/q-radps</property><property>fcs/sens/alpha-dot-radps</property></difference><product><value>1</value><difference><property>fcs/conv/sched/alpha-min-rad</property><property>fcs/sens/alpha-rad</property></difference></product></sum>
+        <sum><property>fcs/conv/gamma-dot-radps</property><product><property>fcs/conv/alpha-limiter-gain-per-s</property><difference><property>fcs/conv/sched/alpha-min-rad</property><property>fcs/sens/alpha-rad</property></difference></product></sum>
       </function>
       <output>fcs/conv/q-limit-down-radps</output>
     </fcs_function>
@@ -925,27 +950,39 @@
     </fcs_function>
     <fcs_function name="integrator-rate">
       <function>
-        <sum><product><value>-1</value><property>fcs/conv/sched/w-q</property><property>fcs/conv/sched/ki</property><property>fcs/conv/e-q-radps</property></product><product><value>-1</value><difference><value>1</value><property>fcs/conv/sched/w-q</property></difference><property>fcs/conv/sched/nz-i</property><property>fcs/conv/e-nz-g</property></product></sum>
+        <ifthen><or><and><ge><property>fcs/conv/elevator-cmd-deg</property><value>28.72</value></ge><le><property>fcs/conv/canard-cmd-deg</property><value>-50</value></le><lt><sum><product><value>-1</value><property>fcs/conv/sched/w-q</property><property>fcs/conv/sched/ki</property><property>fcs/conv/e-q-radps</property></product><product><value>-1</value><difference><value>1</value><property>fcs/conv/sched/w-q</property></difference><property>fcs/conv/sched/nz-i</property><property>fcs/conv/e-nz-g</property></product></sum><value>0</value></lt></and><and><le><property>fcs/conv/elevator-cmd-deg</property><value>-28.72</value></le><ge><property>fcs/conv/canard-cmd-deg</property><value>25</value></ge><gt><sum><product><value>-1</value><property>fcs/conv/sched/w-q</property><property>fcs/conv/sched/ki</property><property>fcs/conv/e-q-radps</property></product><product><value>-1</value><difference><value>1</value><property>fcs/conv/sched/w-q</property></difference><property>fcs/conv/sched/nz-i</property><property>fcs/conv/e-nz-g</property></product></sum><value>0</value></gt></and></or><value>0</value><sum><product><value>-1</value><property>fcs/conv/sched/w-q</property><property>fcs/conv/sched/ki</property><property>fcs/conv/e-q-radps</property></product><product><value>-1</value><difference><value>1</value><property>fcs/conv/sched/w-q</property></difference><property>fcs/conv/sched/nz-i</property><property>fcs/conv/e-nz-g</property></product></sum></ifthen>
       </function>
       <output>fcs/conv/integrator-rate</output>
     </fcs_function>
     <fcs_function name="integrator-target">
       <function>
-        <difference><quotient><sum><product><property>fcs/conv/sched/pitch-to-canard</property><difference><product><property>fcs/ext/canard-cmd-deg</property><value>0.01745329252</value></product><property>fcs/conv/sched/u0-canard-rad</property></difference></product><product><property>fcs/conv/sched/pitch-to-elevon</property><difference><product><property>fcs/ext/elevator-cmd-deg</property><value>0.01745329252</value></product><property>fcs/conv/sched/u0-elevon-rad</property></difference></product></sum><sum><product><property>fcs/conv/sched/pitch-to-canard</property><property>fcs/conv/sched/pitch-to-canard</property></product><product><property>fcs/conv/sched/pitch-to-elevon</property><property>fcs/conv/sched/pitch-to-elevon</property></product></sum></quotient><property>fcs/conv/uq-prop-rad</property></difference>
+        <difference><quotient><quotient><sum><product><property>fcs/conv/sched/pitch-to-canard</property><difference><product><property>fcs/ext/canard-cmd-deg</property><value>0.01745329252</value></product><property>fcs/conv/sched/u0-canard-rad</property></difference></product><product><property>fcs/conv/sched/pitch-to-elevon</property><difference><product><property>fcs/ext/elevator-cmd-deg</property><value>0.01745329252</value></product><property>fcs/conv/sched/u0-elevon-rad</property></difference></product></sum><sum><product><property>fcs/conv/sched/pitch-to-canard</property><property>fcs/conv/sched/pitch-to-canard</property></product><product><property>fcs/conv/sched/pitch-to-elevon</property><property>fcs/conv/sched/pitch-to-elevon</property></product></sum></quotient><property>fcs/conv/low-speed-gain</property></quotient><property>fcs/conv/uq-prop-rad</property></difference>
       </function>
       <output>fcs/conv/integrator-target-rad</output>
     </fcs_function>
+    <fcs_function name="alpha-limit-active">
+      <function>
+        <ifthen><gt><abs><difference><property>fcs/conv/q-cmd-radps</property><property>fcs/conv/q-stick-radps</property></difference></abs><value>1e-06</value></gt><value>1</value><value>0</value></ifthen>
+      </function>
+      <output>fcs/conv/alpha-limit-active</output>
+    </fcs_function>
     <fcs_function name="integrator">
       <function>
-        <ifthen><ge><property>fcs/ext/pitch-engage</property><value>0.5</value></ge><property>fcs/conv/integrator-target-rad</property><ifthen><le><property>simulation/dt</property><value>0</value></le><difference><product><value>-1</value><sum><property>fcs/elevator-cmd-norm</property><property>fcs/pitch-trim-cmd-norm</property></sum></product><property>fcs/conv/uq-prop-rad</property></difference><ifthen><ge><property>gear/wow</property><value>0.5</value></ge><sum><property>fcs/conv/integrator-rad</property><product><quotient><property>simulation/dt</property><value>0.5</value></quotient><difference><product><value>-1</value><sum><property>fcs/elevator-cmd-norm</property><property>fcs/pitch-trim-cmd-norm</property></sum></product><property>fcs/conv/integrator-rad</property></difference></product></sum><sum><property>fcs/conv/integrator-rad</property><product><property>simulation/dt</property><property>fcs/conv/integrator-rate</property></product></sum></ifthen></ifthen></ifthen>
+        <ifthen><ge><property>fcs/ext/pitch-engage</property><value>0.5</value></ge><property>fcs/conv/integrator-target-rad</property><ifthen><le><property>simulation/dt</property><value>0</value></le><difference><quotient><product><value>-1</value><sum><property>fcs/elevator-cmd-norm</property><property>fcs/pitch-trim-cmd-norm</property></sum></product><property>fcs/conv/low-speed-gain</property></quotient><property>fcs/conv/uq-prop-rad</property></difference><ifthen><ge><property>gear/wow</property><value>0.5</value></ge><sum><property>fcs/conv/integrator-rad</property><product><quotient><property>simulation/dt</property><value>0.5</value></quotient><difference><product><value>-1</value><sum><property>fcs/elevator-cmd-norm</property><property>fcs/pitch-trim-cmd-norm</property></sum></product><property>fcs/conv/integrator-rad</property></difference></product></sum><sum><property>fcs/conv/integrator-rad</property><product><property>simulation/dt</property><property>fcs/conv/integrator-rate</property></product><product><value>1</value><property>fcs/conv/alpha-limit-active</property><property>fcs/conv/sched/w-q</property><property>fcs/conv/sched/kq</property><difference><property>fcs/conv/gamma-dot-radps</property><property>fcs/conv/gamma-dot-prev-radps</property></difference></product></sum></ifthen></ifthen></ifthen>
       </function>
       <output>fcs/conv/integrator-rad</output>
     </fcs_function>
     <fcs_function name="uq">
       <function>
-        <sum><property>fcs/conv/uq-prop-rad</property><property>fcs/conv/integrator-rad</property></sum>
+        <product><property>fcs/conv/low-speed-gain</property><sum><property>fcs/conv/uq-prop-rad</property><property>fcs/conv/integrator-rad</property></sum></product>
       </function>
       <output>fcs/conv/uq-rad</output>
+    </fcs_function>
+    <fcs_function name="gamma-dot-prev">
+      <function>
+        <property>fcs/conv/gamma-dot-radps</property>
+      </function>
+      <output>fcs/conv/gamma-dot-prev-radps</output>
     </fcs_function>
   </channel>
 
@@ -1006,17 +1043,23 @@
   </channel>
 
   <channel name="allocation">
-    <fcs_function name="conv-canard">
-      <function>
-        <product><sum><property>fcs/conv/sched/u0-canard-rad</property><product><property>fcs/conv/sched/pitch-to-canard</property><property>fcs/conv/uq-rad</property></product></sum><value>57.29577951</value></product>
-      </function>
-      <output>fcs/conv/canard-cmd-deg</output>
-    </fcs_function>
     <fcs_function name="conv-elevator">
       <function>
         <product><sum><property>fcs/conv/sched/u0-elevon-rad</property><product><property>fcs/conv/sched/pitch-to-elevon</property><property>fcs/conv/uq-rad</property></product></sum><value>57.29577951</value></product>
       </function>
       <output>fcs/conv/elevator-cmd-deg</output>
+    </fcs_function>
+    <fcs_function name="elevator-excess">
+      <function>
+        <difference><property>fcs/conv/elevator-cmd-deg</property><max><min><property>fcs/conv/elevator-cmd-deg</property><value>28.72</value></min><value>-28.72</value></max></difference>
+      </function>
+      <output>fcs/conv/elevator-excess-deg</output>
+    </fcs_function>
+    <fcs_function name="conv-canard">
+      <function>
+        <difference><product><sum><property>fcs/conv/sched/u0-canard-rad</property><product><property>fcs/conv/sched/pitch-to-canard</property><property>fcs/conv/uq-rad</property></product></sum><value>57.29577951</value></product><product><value>1</value><property>fcs/conv/elevator-excess-deg</property></product></difference>
+      </function>
+      <output>fcs/conv/canard-cmd-deg</output>
     </fcs_function>
     <fcs_function name="conv-aileron">
       <function>
