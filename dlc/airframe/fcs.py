@@ -671,7 +671,10 @@ HEADER = """<?xml version="1.0"?>
   actuators (limits still apply); likewise lateral-engage and throttle-engage.
   While pitch-engage = 1 the law's integrator tracks the external command.
   Decisions beyond ADMIRE (docs/fcs.md): soft alpha limiter capped at {alpha_cap:g} deg
-  (ADMIRE's 28 deg hard switch lets the aircraft depart at approach speed);
+  (ADMIRE's 28 deg hard switch lets the aircraft depart at approach speed) with
+  alpha-dot damping near the limit, a flight-path-rate feed-forward, a dynamic-
+  pressure gain schedule below M 0.22, a canard daisy chain beyond the elevon
+  limits and integrator anti-windup;
   trim mode while simulation/dt = 0 (JSBSim trim moves fcs/pitch-trim-cmd-norm,
   which sets the pitch channel); ground mode on gear/wow (stick -> integrator
   direct link, no alpha feedback); sensors start on their input after run_ic;
