@@ -1,4 +1,5 @@
-"""LQ DLC law on the linear model of BUILDUP §12 (no JSBSim)."""
+"""LQ DLC law on the linear model of BUILDUP §12 (no JSBSim), and one short
+nonlinear run for the gust feedforward (the 1 − cos gust scenario)."""
 
 import dataclasses
 import math
@@ -9,7 +10,7 @@ import pytest
 from dlc.analysis.linear_sim import LinearTrim, measurement_from_linear, simulate_linear
 from dlc.analysis.step_metrics import step_metrics
 from dlc.laws.base import Commands, Law, PilotInput
-from dlc.laws.lq import LQConfig, LQLaw, SurfaceLimits, design_lq, design_model, saturate
+from dlc.laws.lq import LQConfig, LQLaw, SurfaceLimits, design_lq, design_model, ground_alpha_rad, saturate
 from dlc.linear_model import LinearModel
 from dlc.pilot.stick import StickConfig
 
@@ -164,7 +165,8 @@ def test_setpoint_mode_overshoot_small():
 @pytest.mark.parametrize(
     "kw",
     [dict(q_theta=-1.0), dict(r_canard=0.0), dict(feedforward_a=1.5), dict(kaw_per_s=-1.0),
-     dict(rate_hz=50.0), dict(trim_alpha_window=0), dict(q_alpha=float("nan"))],
+     dict(rate_hz=50.0), dict(trim_alpha_window=0), dict(q_alpha=float("nan")), dict(gust_feedforward=2.5),
+     dict(gust_lag_s=-0.1)],
 )
 def test_config_validation(kw):
     with pytest.raises(ValueError) as e:
@@ -239,3 +241,101 @@ def test_setpoint_to_delta_switch_in_flight_keeps_gamma():
     g = np.degrees(r["gamma_rad"] - r["gamma_rad"][0])
     assert law.stick.mode == "delta"
     assert g[-1] == pytest.approx(-1.5, abs=0.02)  # 1 s at 1.5 °/s, kept after the switch
+
+
+def _meas_from_body_velocity(alpha, theta, phi, psi, speed=95.0, beta=0.0, wind_alpha=0.0):
+    """A consistent Measurement: ground velocity from body (α, β, φ, θ, ψ);
+    the air-data α differs from it by ``wind_alpha``."""
+    vb = speed * np.array([math.cos(alpha) * math.cos(beta), math.sin(beta), math.sin(alpha) * math.cos(beta)])
+    cf, sf, ct, st, cp, sp = (math.cos(phi), math.sin(phi), math.cos(theta), math.sin(theta),
+                              math.cos(psi), math.sin(psi))
+    # body -> NED (transpose of the NED -> body DCM)
+    dcm = np.array([[ct * cp, ct * sp, -st],
+                    [sf * st * cp - cf * sp, sf * st * sp + cf * cp, sf * ct],
+                    [cf * st * cp + sf * sp, cf * st * sp - sf * cp, cf * ct]])
+    vn, ve, vd = dcm.T @ vb
+    vh = math.hypot(vn, ve)
+    trim = LinearTrim()
+    m = measurement_from_linear(0.0, np.zeros(3), np.array([0.0, trim.elevator_rad]), trim)
+    return dataclasses.replace(m, alpha_rad=alpha + wind_alpha, theta_rad=theta, phi_rad=phi, psi_rad=psi,
+                               beta_rad=beta, ground_speed_mps=vh, track_rad=math.atan2(ve, vn),
+                               vertical_speed_mps=-vd, gamma_rad=math.atan2(-vd, vh))
+
+
+@pytest.mark.parametrize("phi_deg,psi_deg,beta_deg", [(0, 0, 0), (15, 40, 0), (-25, 200, 2)])
+def test_ground_alpha_is_the_air_alpha_in_still_air(phi_deg, psi_deg, beta_deg):
+    a, th = math.radians(6.5), math.radians(3.5)
+    m = _meas_from_body_velocity(a, th, math.radians(phi_deg), math.radians(psi_deg), beta=math.radians(beta_deg))
+    assert ground_alpha_rad(m) == pytest.approx(a, abs=1e-9)
+    # an up-gust raises the air-data α only
+    m2 = dataclasses.replace(m, alpha_rad=m.alpha_rad + 0.01)
+    assert ground_alpha_rad(m2) == pytest.approx(a, abs=1e-9)
+
+
+def _first_command(cfg, wind_alpha):
+    d = design_lq(MODEL, cfg)
+    law = LQLaw(d)
+    trim = LinearTrim()
+    m0 = measurement_from_linear(0.0, np.zeros(3), np.array([0.0, trim.elevator_rad]), trim)
+    law.reset(m0)
+    law.update(dataclasses.replace(m0, alpha_rad=m0.alpha_rad + wind_alpha), PilotInput())
+    return d, law.u_unsat.copy()
+
+
+def test_gust_feedforward_cancels_the_wind_alpha_quasi_steadily():
+    """An up-gust (air-data α up, motion unchanged): with the defaults the
+    command moves by −u_per_gamma·α_w (the deflection that cancels the gust's
+    force and moment, eq. 2.4 steady state); fed the air-data α instead, the
+    α gain of L would add lift (the up-gust read as a loss of γ)."""
+    aw = math.radians(0.1)
+    cfg = LQConfig(gust_lag_s=0.0)
+    d, u_gust = _first_command(cfg, aw)
+    _, u_calm = _first_command(cfg, 0.0)
+    assert np.allclose(u_gust - u_calm, -d.u_per_gamma * aw, rtol=1e-6, atol=1e-12)
+    # the deflection cancels the gust's α̇ and q̇ terms of the design model
+    A2, B2 = d.model.A[:2], d.model.B[:2]
+    assert np.allclose(A2[:, 0] * aw + B2 @ (u_gust - u_calm), 0.0, atol=1e-12)
+    off = dataclasses.replace(cfg, gust_feedforward=0.0, alpha_over_ground=False)
+    d0, u0_gust = _first_command(off, aw)
+    _, u0_calm = _first_command(off, 0.0)
+    du = u0_gust - u0_calm
+    assert np.allclose(du, -d0.L[:, 0] * aw, rtol=1e-6)
+    # lift-adding direction: the same side as the steady deflection for +Δγ
+    assert float(du @ d0.u_per_gamma) > 0.0
+
+
+def test_gust_lag_filters_the_wind_alpha():
+    cfg = LQConfig(gust_lag_s=0.5)
+    d = design_lq(MODEL, cfg)
+    law = LQLaw(d)
+    trim = LinearTrim()
+    m0 = measurement_from_linear(0.0, np.zeros(3), np.array([0.0, trim.elevator_rad]), trim)
+    law.reset(m0)
+    aw = math.radians(0.2)
+    for _ in range(60):  # 0.5 s = one time constant
+        law.update(dataclasses.replace(m0, alpha_rad=m0.alpha_rad + aw), PilotInput())
+    assert law.alpha_wind_rad == pytest.approx(aw * (1 - (1 - 1 / 60) ** 60), rel=1e-6)
+    assert law.telemetry()["lq_alpha_wind_rad"] == pytest.approx(law.alpha_wind_rad)
+
+
+def test_gust_alleviation_on_the_nonlinear_aircraft(monkeypatch):
+    """1 − cos vertical gust, 3 m/s down (scripts/gust_vertical.toml), hands
+    off: with the gust feedforward and α over the ground the path deviates
+    much less than with the thesis' law fed the air-data α."""
+    from pathlib import Path
+
+    from dlc.laws import lq as lqm
+    from dlc.laws.registry import register_law
+    from dlc.study.runner import run_one
+    from dlc.study.scenario import load_scenario
+
+    sc = load_scenario(Path(__file__).resolve().parents[1] / "scripts" / "gust_vertical.toml")
+    from dlc.laws import registry
+
+    monkeypatch.setattr(registry, "_REGISTRY", dict(registry._REGISTRY))  # the test law stays local
+    off = LQConfig(gust_feedforward=0.0, alpha_over_ground=False)
+    register_law("lq_test_no_gust_ff", lambda sim, trim, args: lqm.make_lq_laws(sim, trim, args, config=off))
+    on = run_one(sc, "lq", 1, with_trace=False)
+    no = run_one(sc, "lq_test_no_gust_ff", 1, with_trace=False)
+    assert on["status"] == "ok" and no["status"] == "ok", (on.get("reason"), no.get("reason"))
+    assert on["gamma_peak_deg"] < 0.5 * no["gamma_peak_deg"]

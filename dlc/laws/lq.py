@@ -129,6 +129,18 @@ class LQConfig:
         "the desired reference might not be possible to reach if Δθ = 0").
     canard_headroom_deg : canard margin kept by the governor [deg], [0, 20].
     governor_per_s : integral gain of the governor [1/s], (0, 100].
+    gust_feedforward : gain k of the gust feedforward u_ff = −k·u_per_gamma·α_w,
+        [0, 2] (1: the quasi-steady surface deflection that cancels the
+        force and moment of the wind's angle of attack α_w = α − α_ground,
+        see :func:`ground_alpha_rad`; 0 disables it). Our addition.
+    alpha_over_ground : feed back Δα over the ground (α_ground) instead of the
+        air-data α. The design model is inertial (γ = θ − α); fed the air-data
+        α, the α column of L reads an up-gust as a γ loss and adds lift.
+        Our addition; in still air α_w = 0 and nothing changes (so neither
+        option changes the margins of the linear loop).
+    gust_lag_s : first-order lag on the α_w of the feedforward [s], [0, 2]
+        (0.05: stands in for the air-data filtering a real α_w estimate
+        has; JSBSim's measurements are exact).
     rate_hz : update rate [Hz], must divide 120 (thesis: 120 Hz).
     trim_alpha_window : samples of the α_trim moving average (thesis 2000 =
         16.66 s at 120 Hz).
@@ -149,6 +161,9 @@ class LQConfig:
     governor: bool = True
     canard_headroom_deg: float = 1.0
     governor_per_s: float = 10.0
+    gust_feedforward: float = 1.0
+    alpha_over_ground: bool = True
+    gust_lag_s: float = 0.05
     rate_hz: float = 120.0
     trim_alpha_window: int = DEFAULT_WINDOW
     stick: StickConfig = field(default_factory=StickConfig)
@@ -171,6 +186,10 @@ class LQConfig:
             raise ValueError(f"canard_headroom_deg must be in [0, 20] deg, got {self.canard_headroom_deg!r}")
         if not (isinstance(self.governor_per_s, (int, float)) and 0.0 < self.governor_per_s <= 100.0):
             raise ValueError(f"governor_per_s must be in (0, 100] 1/s, got {self.governor_per_s!r}")
+        if not (isinstance(self.gust_feedforward, (int, float)) and 0.0 <= self.gust_feedforward <= 2.0):
+            raise ValueError(f"gust_feedforward must be in [0, 2], got {self.gust_feedforward!r}")
+        if not (isinstance(self.gust_lag_s, (int, float)) and 0.0 <= self.gust_lag_s <= 2.0):
+            raise ValueError(f"gust_lag_s must be in [0, 2] s, got {self.gust_lag_s!r}")
         if not (isinstance(self.rate_hz, (int, float)) and self.rate_hz > 0 and _divides_base(self.rate_hz)):
             raise ValueError(f"rate_hz must divide {BASE_RATE_HZ:g} Hz (120, 60, 40, 30, ...), got {self.rate_hz!r}")
         w = self.trim_alpha_window
@@ -312,6 +331,24 @@ def design_lq(model: LinearModel, config: LQConfig | None = None) -> LQDesign:
     return LQDesign(L, Li, Kaw, Rf, Aa, Ba, E, u_per_gamma, m3, cfg)
 
 
+def ground_alpha_rad(meas: Measurement) -> float:
+    """Angle of attack of the velocity over the ground [rad]: the angle of the
+    ground velocity (horizontal ground speed along the track, vertical speed;
+    inertial data) in the body x–z plane, atan(w_b/u_b) as JSBSim defines α.
+    In still air it equals the air-data α; α − α_ground is the wind's part of
+    the angle of attack. NaN when the ground velocity points backwards."""
+    vh = meas.ground_speed_mps
+    vn, ve, vd = vh * math.cos(meas.track_rad), vh * math.sin(meas.track_rad), -meas.vertical_speed_mps
+    cph, sph = math.cos(meas.phi_rad), math.sin(meas.phi_rad)
+    cth, sth = math.cos(meas.theta_rad), math.sin(meas.theta_rad)
+    cps, sps = math.cos(meas.psi_rad), math.sin(meas.psi_rad)
+    u_b = cth * cps * vn + cth * sps * ve - sth * vd
+    w_b = (cph * sth * cps + sph * sps) * vn + (cph * sth * sps - sph * cps) * ve + cph * cth * vd
+    if u_b <= 0.0:
+        return math.nan
+    return math.atan2(w_b, u_b)
+
+
 def saturate(u_cmd: np.ndarray, u_prev: np.ndarray, dt_s: float, limits: SurfaceLimits) -> np.ndarray:
     """Apply the rate limit (relative to the previous saturated command
     ``u_prev``, over ``dt_s``) and then the position limits to ``u_cmd`` [rad]."""
@@ -358,6 +395,7 @@ class LQLaw:
         self.gamma_ref_eff_rad = 0.0
         self.governor_rad = 0.0
         self._governor_dir = 0.0
+        self.alpha_wind_rad = 0.0
         self.x = np.zeros(3)
 
     # -- Law protocol -------------------------------------------------------
@@ -403,12 +441,23 @@ class LQLaw:
         # integrators, forward Euler with last step's saturation error (eq. 4.4, 4.9)
         e = np.array([self.theta0_rad - meas.theta_rad, self.gamma_ref_eff_rad - meas.gamma_rad])
         self.xi = self.xi + self.dt_s * (e + d.Kaw @ (self.u_unsat - self.u_sat))
-        x = np.array([meas.alpha_rad - a_trim, meas.q_radps, meas.theta_rad - self.theta0_rad])
+        cfg = self.config
+        alpha = meas.alpha_rad
+        if cfg.gust_feedforward > 0.0 or cfg.alpha_over_ground:
+            a_gnd = ground_alpha_rad(meas)
+            if math.isfinite(a_gnd):
+                if cfg.alpha_over_ground:
+                    alpha = a_gnd
+                lag = 1.0 if cfg.gust_lag_s <= 0.0 else min(self.dt_s / cfg.gust_lag_s, 1.0)
+                self.alpha_wind_rad += lag * ((meas.alpha_rad - a_gnd) - self.alpha_wind_rad)
+        x = np.array([alpha - a_trim, meas.q_radps, meas.theta_rad - self.theta0_rad])
         self.x = x
         r_theta = 0.0
         r_gamma = self.gamma_ref_eff_rad - self.gamma0_rad  # deviation from γ at engage
         r = np.array([r_theta - r_gamma, 0.0, r_theta])  # eq. 4.6: rα = rθ − rγ, rq = 0
         u = self.u0 - d.L @ (x + d.Rf @ r) - d.Li @ self.xi  # eq. 4.5
+        if cfg.gust_feedforward > 0.0:
+            u = u - cfg.gust_feedforward * d.u_per_gamma * self.alpha_wind_rad
         if not np.all(np.isfinite(u)):
             self.invalid_count += 1
             return self._commands()
@@ -471,6 +520,7 @@ class LQLaw:
             "lq_i_gamma_rads": float(self.xi[1]),
             "lq_alpha_trim_smooth_rad": float(self.alpha_trim.value),
             "lq_dalpha_rad": float(self.x[0]),
+            "lq_alpha_wind_rad": float(self.alpha_wind_rad),
         }
 
 
