@@ -194,6 +194,27 @@ def test_full_aft_stick_held_30_s_keeps_alpha_at_the_limit(throttle):
         assert r["canard"].min() < -20.0
 
 
+def test_full_aft_stick_alpha_passes_the_limit_only_without_nose_down_authority():
+    """Throttle 0.2: the zoom ends near 21 m/s with the nose still 50 deg up. Alpha
+    stays within 0.5 deg of the limit until the elevons and the canard are both at
+    their nose-down limits (no control left: the 'as long as it is controllable'
+    of the issue); then it overshoots by a few degrees, recovers, and holds."""
+    f = _fdm(throttle=0.2)
+    limit_deg = math.degrees(f[P.CONV_ALPHA_MAX_RAD.name])
+    lo_canard, hi_elevon = fcs.SURFACE_LIMITS["canard"][0], fcs.SURFACE_LIMITS["elevon"][1]
+    f[P.ELEVATOR_CMD_NORM.name] = -1.0
+    r = _run(f, 30.0, {"alpha": P.ALPHA_RAD.name, "canard": P.CANARD_POS_DEG.name,
+                       "elevator": P.ELEVATOR_POS_DEG.name, "v": P.VT_FPS.name})
+    alpha = np.degrees(r["alpha"])
+    t = (np.arange(len(alpha)) + 1) / RATE_HZ
+    saturated = (r["canard"] < lo_canard + 0.5) & (r["elevator"] > hi_elevon - 0.5)
+    assert saturated.any(), "the case no longer reaches the end of the nose-down authority"
+    first = np.argmax(saturated)
+    assert alpha[:first].max() < limit_deg + 0.5
+    assert alpha.max() < limit_deg + 4.0  # no departure
+    assert np.all(np.abs(alpha[t > 25.0] - limit_deg) < 1.5)
+
+
 def test_low_speed_schedule_is_off_at_the_approach_point():
     """The dynamic-pressure schedule acts only below M 0.22, so the approach-case law is ADMIRE's."""
     f = _fdm()
