@@ -42,10 +42,17 @@ def synthetic_approach(geom, long_m=12.0, right_m=-3.0, dt=1 / 120, speed=95.0, 
 def test_touchdown_point_along_and_across_relative_to_aim_point(heading):
     g = geometry(heading=heading, offset=5.0)
     rec = synthetic_approach(g, long_m=12.0, right_m=-3.0)
-    td = scoring.touchdown(rec, g)
+    td = scoring.touchdown(rec, g, gear_offset_m=(0.0, 0.0))  # the c.g.
     assert td["touchdown"]
     assert td["touchdown_along_m"] == pytest.approx(12.0, abs=0.9)  # one sample = 0.8 m
     assert td["touchdown_across_m"] == pytest.approx(-3.0, abs=1e-6)
+    # the main gear (default offset) is behind the c.g. by aft·cos θ − below·sin θ
+    gear = scoring.touchdown(rec, g)
+    aft, below = scoring.MAIN_GEAR_OFFSET_M
+    behind = aft * math.cos(math.radians(2.0)) - below * math.sin(math.radians(2.0))
+    assert 0.3 < behind < 0.6
+    assert gear["touchdown_along_m"] == pytest.approx(td["touchdown_along_m"] - behind, abs=1e-9)
+    assert gear["touchdown_across_m"] == pytest.approx(-3.0, abs=1e-6)
     assert td["sink_rate_mps"] == pytest.approx(95 * math.sin(math.radians(3)), rel=1e-9)
     assert td["touchdown_gamma_deg"] == pytest.approx(-3.0)
     assert td["touchdown_theta_deg"] == pytest.approx(2.0)
@@ -142,3 +149,15 @@ def test_gamma_statistics_and_summary():
     assert s["touchdown_along_sd_m"] == pytest.approx(math.sqrt(8.0))
     assert s["touchdown_across_sd_m"] == pytest.approx(math.sqrt(2.0))
     assert s["stick_inputs_mean"] == pytest.approx(5.0)
+
+
+def test_gear_offset_follows_heading_bank_and_pitch():
+    # level, heading east: the gear is west of the c.g. by the aft offset
+    n, e = scoring.gear_offset_ned_m(0.0, 0.0, math.radians(90.0), (0.55, 1.65))
+    assert n == pytest.approx(0.0, abs=1e-12) and e == pytest.approx(-0.55)
+    # nose up 10°, heading north: a point below the c.g. swings forward
+    n, e = scoring.gear_offset_ned_m(math.radians(10.0), 0.0, 0.0, (0.0, 1.0))
+    assert n == pytest.approx(math.sin(math.radians(10.0))) and e == pytest.approx(0.0, abs=1e-12)
+    # right wing down 20°: a point below the c.g. moves left (west when heading north)
+    n, e = scoring.gear_offset_ned_m(0.0, math.radians(20.0), 0.0, (0.0, 1.0))
+    assert e == pytest.approx(-math.sin(math.radians(20.0))) and n == pytest.approx(0.0, abs=1e-12)

@@ -8,8 +8,14 @@ Touchdown
 ---------
 The first sample with main-gear weight on wheels (``weight_on_wheels``,
 main gear only — the nose gear does not count). Position along/across the
-runway relative to the aim point (:class:`dlc.study.runway.RunwayGeometry`),
-sink rate (−ḣ, positive down), γ, θ and airspeed at that sample.
+runway relative to the aim point (:class:`dlc.study.runway.RunwayGeometry`)
+**of the main gear**: the record's ``north_m``/``east_m`` are the c.g.'s, the
+main wheels sit ``MAIN_GEAR_OFFSET_M`` = 0.55 m aft of and 1.65 m below the
+c.g. (``aircraft/admire/admire.xml``; the c.g. stays at x = 8.2 m in every
+mass case), i.e. 0.55 cos θ − 1.65 sin θ ≈ 0.43 m behind it at θ ≈ 4°. Sink rate
+(−ḣ, positive down), γ, θ and airspeed at that sample. At 120 Hz and 95 m/s
+one sample is 0.8 m of runway: the first WOW sample is on average 0.4 m past
+the true contact (σ 0.23 m).
 
 Approach
 --------
@@ -38,6 +44,9 @@ import numpy as np
 STICK_THRESHOLD = 0.05
 #: default neutral band for reversals [stick units]
 NEUTRAL_BAND = 0.05
+#: main-gear position relative to the c.g. in body axes: (aft, below) [m]
+#: (admire.xml: main gear x 8.75 m, z −1.65 m; c.g. x 8.2 m, z 0)
+MAIN_GEAR_OFFSET_M = (0.55, 1.65)
 
 
 def _arr(rec: Mapping, key: str) -> np.ndarray:
@@ -54,8 +63,27 @@ def touchdown_index(rec: Mapping) -> int | None:
     return int(idx[0]) if idx.size else None
 
 
-def touchdown(rec: Mapping, geometry) -> dict:
-    """Touchdown point and state (NaN everywhere if there is no touchdown).
+def gear_offset_ned_m(theta_rad: float, phi_rad: float, psi_rad: float,
+                      offset_m: tuple[float, float] = MAIN_GEAR_OFFSET_M) -> tuple[float, float]:
+    """North/east position of the main gear relative to the c.g. [m] for the
+    body offset ``offset_m`` = (aft, below) [m] at attitude θ, φ, ψ [rad]."""
+    aft, below = offset_m
+    x, z = -aft, below  # body axes: x forward, z down (y = 0: the mid-point of the two mains)
+    ct, st = math.cos(theta_rad), math.sin(theta_rad)
+    cf = math.cos(phi_rad)
+    cp, sp = math.cos(psi_rad), math.sin(psi_rad)
+    sf = math.sin(phi_rad)
+    north = ct * cp * x + (cf * st * cp + sf * sp) * z
+    east = ct * sp * x + (cf * st * sp - sf * cp) * z
+    return north, east
+
+
+def touchdown(rec: Mapping, geometry, gear_offset_m: tuple[float, float] = MAIN_GEAR_OFFSET_M) -> dict:
+    """Touchdown point of the main gear and state (NaN everywhere if there is no touchdown).
+
+    ``gear_offset_m`` : main gear (aft, below) the c.g. in body axes [m]; (0, 0)
+    scores the c.g. The attitude is the record's ``theta_rad`` and, when
+    present, ``phi_rad`` and ``psi_rad`` (else wings level on the runway heading).
 
     Returns
     -------
@@ -71,7 +99,11 @@ def touchdown(rec: Mapping, geometry) -> dict:
         out = {k: math.nan for k in keys}
         out.update(touchdown=False, on_runway=False)
         return out
-    along, across = geometry.to_runway(_arr(rec, "north_m")[i], _arr(rec, "east_m")[i])
+    theta = float(_arr(rec, "theta_rad")[i])
+    phi = float(_arr(rec, "phi_rad")[i]) if "phi_rad" in rec else 0.0
+    psi = float(_arr(rec, "psi_rad")[i]) if "psi_rad" in rec else math.radians(geometry.heading_deg)
+    dn, de = gear_offset_ned_m(theta, phi, psi, gear_offset_m)
+    along, across = geometry.to_runway(_arr(rec, "north_m")[i] + dn, _arr(rec, "east_m")[i] + de)
     a_thr = geometry.threshold_along_m
     on_rwy = (a_thr <= along <= a_thr + geometry.length_m) and abs(across) <= geometry.width_m / 2
     return {
@@ -81,7 +113,7 @@ def touchdown(rec: Mapping, geometry) -> dict:
         "touchdown_across_m": float(across),
         "sink_rate_mps": float(-_arr(rec, "vertical_speed_mps")[i]),
         "touchdown_gamma_deg": math.degrees(float(_arr(rec, "gamma_rad")[i])),
-        "touchdown_theta_deg": math.degrees(float(_arr(rec, "theta_rad")[i])),
+        "touchdown_theta_deg": math.degrees(theta),
         "touchdown_speed_mps": float(_arr(rec, "speed_mps")[i]),
         "on_runway": bool(on_rwy),
     }
