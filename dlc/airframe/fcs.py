@@ -475,15 +475,21 @@ def _longitudinal(cfg: FcsConfig, misc: dict) -> str:
         return "<quotient>" + x + _p(C + "low-speed-gain") + "</quotient>" if tot else x
     idot = _sum(_prod(_v(-m["ci"]), _p(C + "sched/w-q"), _p(C + "sched/ki"), _p(C + "e-q-radps")),
                 _prod(_v(-m["nzi"]), _diff(_v(1.0), _p(C + "sched/w-q")), _p(C + "sched/nz-i"), _p(C + "e-nz-g")))
-    if cfg.integrator_anti_windup:
-        # no integration further into saturation: elevons (and canard) at their nose-down / nose-up limits
-        elo, ehi = SURFACE_LIMITS["elevon"][:2]
-        clo, chi = SURFACE_LIMITS["canard"][:2]
+    elo, ehi = SURFACE_LIMITS["elevon"][:2]
+    clo, chi = SURFACE_LIMITS["canard"][:2]
+
+    def no_windup(x: str) -> str:
+        """``x`` (an integrator increment), or 0 when it drives further into saturation:
+        elevons (and, with the daisy chain, the canard) at their nose-down / nose-up limits."""
+        if not cfg.integrator_anti_windup:
+            return x
         sat_down = ("<and><ge>" + _p(C + "elevator-cmd-deg") + _v(ehi) + "</ge><le>" + _p(C + "canard-cmd-deg")
-                    + _v(clo if cfg.canard_excess_gain > 0 else 1e9) + "</le><lt>" + idot + _v(0.0) + "</lt></and>")
+                    + _v(clo if cfg.canard_excess_gain > 0 else 1e9) + "</le><lt>" + x + _v(0.0) + "</lt></and>")
         sat_up = ("<and><le>" + _p(C + "elevator-cmd-deg") + _v(elo) + "</le><ge>" + _p(C + "canard-cmd-deg")
-                  + _v(chi if cfg.canard_excess_gain > 0 else -1e9) + "</ge><gt>" + idot + _v(0.0) + "</gt></and>")
-        idot = "<ifthen><or>" + sat_down + sat_up + "</or>" + _v(0.0) + idot + "</ifthen>"
+                  + _v(chi if cfg.canard_excess_gain > 0 else -1e9) + "</ge><gt>" + x + _v(0.0) + "</gt></and>")
+        return "<ifthen><or>" + sat_down + sat_up + "</or>" + _v(0.0) + x + "</ifthen>"
+
+    idot = no_windup(idot)
     out += _fn("integrator-rate", idot, C + "integrator-rate")
     # tracking target: least-squares u_q giving the external symmetric commands (FCS.md §9)
     qc, qe = _p(C + "sched/pitch-to-canard"), _p(C + "sched/pitch-to-elevon")
@@ -504,8 +510,10 @@ def _longitudinal(cfg: FcsConfig, misc: dict) -> str:
         # the integrator takes kq * (change of gamma_dot) (bumpless by construction)
         active = ("<gt><abs>" + _diff(_p(C + "q-cmd-radps"), _p(C + "q-stick-radps")) + "</abs>" + _v(1e-6) + "</gt>")
         out += _fn("alpha-limit-active", "<ifthen>" + active + _v(1.0) + _v(0.0) + "</ifthen>", C + "alpha-limit-active")
-        ff = [_prod(_v(cfg.limiter_gamma_ff), _p(C + "alpha-limit-active"), _p(C + "sched/w-q"), _p(C + "sched/kq"),
-                    _diff(_p(C + "gamma-dot-radps"), _p(C + "gamma-dot-prev-radps")))]
+        inc = _prod(_v(cfg.limiter_gamma_ff), _p(C + "alpha-limit-active"), _p(C + "sched/w-q"), _p(C + "sched/kq"),
+                    _diff(_p(C + "gamma-dot-radps"), _p(C + "gamma-dot-prev-radps")))
+        out += _fn("limiter-feedforward", no_windup(inc), C + "limiter-feedforward-rad")
+        ff = [_p(C + "limiter-feedforward-rad")]
     integ = ("<ifthen><ge>" + _p("fcs/ext/pitch-engage") + _v(0.5) + "</ge>"
              + _p(C + "integrator-target-rad")
              + "<ifthen><le>" + dt + _v(0.0) + "</le>"
