@@ -8,7 +8,7 @@ import numpy as np
 import pytest
 
 from dlc.laws.base import Measurement, PilotInput
-from dlc.laws.mpc import MPCConfig, MPCLaw, design_mpc
+from dlc.laws.mpc import MPCConfig, MPCLaw, design_mpc, ground_alpha_rad
 from dlc.linear_model import LinearModel
 
 A2 = np.array([[-0.8378, 0.9704], [3.5242, -0.8461]])
@@ -256,3 +256,63 @@ def test_horizon_and_rate_extremes_track_on_the_linear_model(horizon, rate_hz):
     g, th, u = _fly(law, n, lambda k: 1.0 if k >= 10 else 0.0)
     assert abs(math.degrees(g[-1]) - 3.0) < 0.05 and abs(math.degrees(th[-1])) < 0.05
     assert law.fallback_count == 0
+
+
+@pytest.mark.parametrize("phi_deg", [0.0, 30.0])
+def test_ground_alpha_is_the_angle_of_the_ground_velocity_in_body_axes(phi_deg):
+    f = {fl.name: 0.0 for fl in fields(Measurement)}
+    th, gam, phi, psi = math.radians(5.0), math.radians(-3.0), math.radians(phi_deg), math.radians(40.0)
+    f.update(theta_rad=th, phi_rad=phi, psi_rad=psi, track_rad=psi, ground_speed_mps=95.0 * math.cos(gam),
+             vertical_speed_mps=95.0 * math.sin(gam), weight_on_wheels=False)
+    a = ground_alpha_rad(Measurement(**f))
+    # wings level: α = θ − γ; banked: the body z axis tilts away from the vertical plane of the path
+    u_b = math.cos(th) * math.cos(gam) + math.sin(th) * math.sin(gam)
+    w_b = math.cos(phi) * (math.sin(th) * math.cos(gam) - math.cos(th) * math.sin(gam))
+    assert a == pytest.approx(math.atan2(w_b, u_b), abs=1e-12)
+    if phi_deg == 0.0:
+        assert a == pytest.approx(th - gam, abs=1e-12)
+    f.update(ground_speed_mps=0.0, vertical_speed_mps=0.0)
+    assert math.isnan(ground_alpha_rad(Measurement(**f)))
+
+
+def _fly_gust(law, n, alpha_wind):
+    """The law's discrete model flown over the ground (x = [α_ground, q, θ]) with the
+    wind's angle of attack alpha_wind(k) acting through the α column; measured: air-data
+    α = α_ground + α_w, ground velocity and γ = θ − α_ground. Returns the measured Δγ [rad]."""
+    d = law.design.discrete
+    A, B, E = d.A, d.B, law.design.E_gust
+    x = np.zeros(3)
+    u0 = np.array([CANARD0, ELEV0])
+    u = u0.copy()
+
+    def meas(k, x, u):
+        f = {fl.name: 0.0 for fl in fields(Measurement)}
+        th, a_g = THETA0 + x[2], ALPHA0 + x[0]
+        gam = th - a_g
+        f.update(t_s=k * law.dt_s, alpha_rad=a_g + alpha_wind(k), q_radps=x[1], theta_rad=th, gamma_rad=gam,
+                 alpha_trim_rad=ALPHA0, canard_rad=u[0], elevator_rad=u[1], weight_on_wheels=False, speed_mps=95.0,
+                 ground_speed_mps=95.0 * math.cos(gam), vertical_speed_mps=95.0 * math.sin(gam))
+        return Measurement(**f)
+
+    law.reset(meas(0, x, u))
+    g = []
+    for k in range(n):
+        c = law.update(meas(k, x, u), PilotInput())
+        u = np.array([c.canard_rad, c.elevator_rad])
+        x = A @ x + B @ (u - u0) + E * alpha_wind(k)
+        g.append(x[2] - x[0])
+    return np.array(g)
+
+
+def test_gust_model_rejects_a_vertical_wind_through_the_prediction():
+    # a 3 m/s downdraft at 95 m/s from sample 30: the wind's α_w = −1.8°
+    aw = -math.atan2(3.0, 95.0)
+    peaks = {}
+    for gust in (True, False):
+        law = MPCLaw(MODEL, MPCConfig(gust_model=gust))
+        g = _fly_gust(law, 450, lambda k: aw if k >= 30 else 0.0)
+        peaks[gust] = np.max(np.abs(np.degrees(g)))
+        assert abs(math.degrees(g[-1])) < 0.02  # offset-free in the measured γ either way (d_γ)
+        assert law.fallback_count == 0
+    # the measured disturbance is compensated before it moves the path: a far smaller excursion
+    assert peaks[True] < 0.25 * peaks[False], peaks

@@ -24,6 +24,13 @@ M = P Cᵀ (C P Cᵀ + Rn)⁻¹, then the prediction of (4.18); the predictor ga
 (4.18) is K = A_e M — the same filter, without the one-sample delay). The
 estimate d̂ enters the prediction as the process-noise mean w̄ (3.22).
 
+Gust model (our addition, ``gust_model``, default on): the state α is the
+angle of attack over the ground (:func:`ground_alpha_rad`) and the wind's
+angle of attack α_w = α_air − α_ground is a measured disturbance that acts
+through the α column of the model, x⁺ = A x + B u + E α_w; the prediction,
+the target and the Kalman time update use d̂ + E α_w (α_w held over the
+horizon), so the law cancels a gust's lift and moment before it moves the path.
+
 Steady-state target (3.18)/(4.11): each sample, with r = [θ_r, γ_r] given as
 a state reference [α_r, q_r, θ_r] = [θ_r − γ_r + d̂_γ, 0, θ_r] (4.11; d̂_γ = 0
 without ``measure_gamma``)::
@@ -123,6 +130,14 @@ class MPCConfig:
         (canard near its limit, unmodelled actuator lag); see docs/mpc.md
     rn : Kalman measurement-noise variances, 3 values for [α, q, θ] (Rn), at
         30 Hz; at another rate Rn = rn / (Ts · 30 Hz)
+    gust_model : the state α is the angle of attack of the velocity over the
+        ground (:func:`ground_alpha_rad`, so that θ − α is the ground-relative γ)
+        and the wind's part of the angle of attack, α_w = α_air − α_ground, is a
+        measured disturbance of the prediction (it acts through the α column of
+        the model, held constant over the horizon) and of the target (our
+        addition; docs/mpc.md). False = the thesis' air-data α
+    gust_lag_s : first-order lag on the measured α_w [s], 0 … 2 (stands in for the
+        filtering of a real air-data/inertial α_w estimate; JSBSim's are exact)
     measure_gamma : also measure the flight-path angle γ (``Measurement.gamma_rad``,
         relative to the ground) with its own constant output disturbance,
         γ_meas = θ − α + d_γ, so that the law is offset-free in the *measured*
@@ -164,6 +179,8 @@ class MPCConfig:
     residual_fail: float = 1e4
     qn: tuple = (1e-6, 1e-6, 1e-6, 1e-8, 1e-8, 1e-9)
     rn: tuple = (1e-6, 1e-6, 1e-6)
+    gust_model: bool = True
+    gust_lag_s: float = 0.05
     measure_gamma: bool = True
     qn_gamma: float = 1e-7
     rn_gamma: float = 1e-6
@@ -204,6 +221,9 @@ class MPCConfig:
         _finite("residual_fail", self.residual_fail, 0.0, 1e12, lo_open=True)
         _diag("qn", self.qn, 6)
         _diag("rn", self.rn, 3)
+        if not isinstance(self.gust_model, bool):
+            raise ValueError(f"gust_model must be a bool, got {self.gust_model!r}")
+        _finite("gust_lag_s", self.gust_lag_s, 0.0, 2.0)
         if not isinstance(self.measure_gamma, bool):
             raise ValueError(f"measure_gamma must be a bool, got {self.measure_gamma!r}")
         _finite("qn_gamma", self.qn_gamma, 0.0, 1e10, lo_open=True)
@@ -287,6 +307,8 @@ class MPCDesign:
     M_kf : Kalman measurement-update gain ((2 nx + 1) × (nx + 1), or 2 nx × nx); K_kf = Ae M_kf is (4.18)'s gain
     T_target : least-squares target map, [x_r; u_r] = T_target @ [−d̂; α_r; 0; θ_r]
     config : MPCConfig
+    E_gust : discrete effect (nx,) of a constant wind angle of attack α_w over one
+        sample, x⁺ = A x + B u + E_gust α_w (used with ``gust_model``)
     """
 
     model: LinearModel
@@ -299,6 +321,7 @@ class MPCDesign:
     K_kf: np.ndarray
     T_target: np.ndarray
     config: MPCConfig
+    E_gust: np.ndarray = None
 
 
 def design_mpc(model: LinearModel, config: MPCConfig | None = None) -> MPCDesign:
@@ -333,7 +356,15 @@ def design_mpc(model: LinearModel, config: MPCConfig | None = None) -> MPCDesign
         rn = rn + [ACT_RN, ACT_RN]
     else:
         pm = m3
-    dm = pm.discretize(dt)
+    # the wind's angle of attack α_w acts on the forces and moment like α (the α column of
+    # the continuous model, without the kinematic θ̇ = q row): one more ZOH input
+    e_c = np.zeros(pm.A.shape[0])
+    e_c[:2] = m3.A[:2, 0]
+    pme = LinearModel(pm.A, np.column_stack([pm.B, e_c]), pm.state_names, pm.input_names + ("alpha_wind_rad",),
+                      None, dict(pm.operating_point))
+    dme = pme.discretize(dt)
+    dm = LinearModel(dme.A, dme.B[:, :2], pm.state_names, pm.input_names, dt, dict(pm.operating_point))
+    E_gust = dme.B[:, 2].copy()
     A, B = dm.A, dm.B
     nx, m = A.shape[0], 2
     pb = build_problem(A, B, np.diag([cfg.q_theta, cfg.q_gamma]), np.diag([cfg.r_canard, cfg.r_elevator]),
@@ -367,7 +398,25 @@ def design_mpc(model: LinearModel, config: MPCConfig | None = None) -> MPCDesign
     Ms = np.block([[A - np.eye(nx), B], [Cr, np.zeros((3, m))]])
     W = np.diag([cfg.target_dyn_weight] * nx + [1.0, cfg.target_q_weight, 1.0])
     T = np.linalg.pinv(W @ Ms) @ W
-    return MPCDesign(m3, dm, pb, Ae, Be, Ce, M_kf, K_kf, T, cfg)
+    return MPCDesign(m3, dm, pb, Ae, Be, Ce, M_kf, K_kf, T, cfg, E_gust)
+
+
+def ground_alpha_rad(meas: Measurement) -> float:
+    """Angle of attack of the velocity over the ground [rad]: atan(w_b / u_b) of
+    the ground velocity (ground speed along the track, vertical speed) in body axes
+    (3-2-1 Euler angles ψ, θ, φ), as JSBSim defines α for the air velocity. In still
+    air it equals the air-data α; α_air − α_ground is the wind's angle of attack.
+    NaN when the ground velocity does not point forwards (u_b ≤ 0) or is not finite."""
+    vh = meas.ground_speed_mps
+    vn, ve, vd = vh * math.cos(meas.track_rad), vh * math.sin(meas.track_rad), -meas.vertical_speed_mps
+    cph, sph = math.cos(meas.phi_rad), math.sin(meas.phi_rad)
+    cth, sth = math.cos(meas.theta_rad), math.sin(meas.theta_rad)
+    cps, sps = math.cos(meas.psi_rad), math.sin(meas.psi_rad)
+    u_b = cth * cps * vn + cth * sps * ve - sth * vd
+    w_b = (cph * sth * cps + sph * sps) * vn + (cph * sth * sps - sph * cps) * ve + cph * cth * vd
+    if not (math.isfinite(u_b) and math.isfinite(w_b)) or u_b <= 0.0:
+        return math.nan
+    return math.atan2(w_b, u_b)
 
 
 #: Kalman variances (at 30 Hz) of the actuator states when ``model_actuators``
@@ -448,6 +497,8 @@ class MPCLaw:
         self.residual = 0.0
         self.solve_us = 0.0
         self.source = 0  # 0 mpc, 1 shifted plan, 2 lq, 3 hold
+        self.alpha_wind0_rad = 0.0  # α_air − α_ground at engage
+        self.alpha_wind_rad = 0.0  # lagged α_w − α_w0 (gust_model)
 
     def set_stick_mode(self, mode: str) -> None:
         """Switch the stick mode in flight ("delta" | "setpoint"); set-point →
@@ -472,6 +523,10 @@ class MPCLaw:
         self._zero()
         a_trim = meas.alpha_trim_rad if math.isfinite(meas.alpha_trim_rad) else meas.alpha_rad
         self.alpha_trim.reset(a_trim)
+        if self.config.gust_model:
+            a_gnd = ground_alpha_rad(meas)
+            if math.isfinite(a_gnd):
+                self.alpha_wind0_rad = float(meas.alpha_rad - a_gnd)  # the state α is α_ground + α_w0
         self.alpha_bias_rad = float(meas.alpha_rad - a_trim)
         self.stick = StickMapper(self.config.stick)
         self.stick.reset(meas.gamma_rad)
@@ -505,7 +560,20 @@ class MPCLaw:
         d = self.design
         a_trim = self.alpha_trim.update(meas.alpha_trim_rad)  # holds on NaN
         self.gamma_ref_rad = self.stick.update(pilot.pitch_stick, self.dt_s)
-        y = [meas.alpha_rad - a_trim - self.alpha_bias_rad, meas.q_radps, meas.theta_rad - self.theta0_rad]
+        alpha = meas.alpha_rad
+        cfg = self.config
+        if cfg.gust_model:
+            # state α over the ground; the wind's α_w (change since engage, lagged) is a
+            # measured disturbance (held when the ground α is not available)
+            a_gnd = ground_alpha_rad(meas)
+            if math.isfinite(a_gnd):
+                alpha = a_gnd + self.alpha_wind0_rad
+                a_w = meas.alpha_rad - a_gnd - self.alpha_wind0_rad
+                lag = 1.0 if cfg.gust_lag_s <= 0.0 else min(self.dt_s / cfg.gust_lag_s, 1.0)
+                self.alpha_wind_rad += lag * (a_w - self.alpha_wind_rad)
+            else:
+                alpha = meas.alpha_rad - self.alpha_wind_rad
+        y = [alpha - a_trim - self.alpha_bias_rad, meas.q_radps, meas.theta_rad - self.theta0_rad]
         if self.nx == 5:
             y += [meas.canard_rad - self.u0[0], meas.elevator_rad - self.u0[1]]
         if self.ng:
@@ -530,6 +598,8 @@ class MPCLaw:
         r_gamma = self.gamma_ref_rad - self.gamma0_rad
         if self.ng:
             r_gamma -= xe[2 * nx]
+        if cfg.gust_model:
+            d_hat = d_hat + d.E_gust * self.alpha_wind_rad  # the gust as a known disturbance (held over N)
         rhs = np.concatenate([-d_hat, [r_theta - r_gamma, 0.0, r_theta]])
         t = d.T_target @ rhs
         xr, ur = t[:nx], t[nx:]
@@ -571,8 +641,10 @@ class MPCLaw:
         u = np.clip(u_new, u_prev - du, u_prev + du)
         u = np.clip(u, lo, hi)
         self.u_dev = u
-        # Kalman time update with the applied command (4.18)
+        # Kalman time update with the applied command (4.18) (and the measured gust)
         self.xe = d.Ae @ self.xe + d.Be @ u
+        if cfg.gust_model:
+            self.xe[:nx] += d.E_gust * self.alpha_wind_rad
         return self._commands()
 
     def _fallback(self, meas, pilot) -> np.ndarray:
@@ -633,6 +705,7 @@ class MPCLaw:
             "mpc_dhat_alpha": float(self.xe[self.nx]),
             "mpc_dhat_q": float(self.xe[self.nx + 1]),
             "mpc_dhat_theta": float(self.xe[self.nx + 2]),
+            "mpc_alpha_wind_rad": float(self.alpha_wind_rad),
             "mpc_dhat_gamma": float(self.xe[2 * self.nx]) if self.ng else 0.0,
             "mpc_status": float(STATUS_NAMES.index(self.status)) if self.status in STATUS_NAMES else -1.0,
             "mpc_iterations": float(self.iterations),
