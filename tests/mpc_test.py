@@ -21,6 +21,10 @@ ELEV0 = math.radians(-2.0)
 
 
 def _meas(t, x, u, alpha_trim=ALPHA0, gamma_offset=0.0):
+    """Measurement of the model state x = [Δα, q, Δθ] (surfaces at u), or of the
+    actuator model's x = [Δα, q, Δθ, Δδc, Δδe] (surfaces at trim + x[3:])."""
+    if len(x) == 5:
+        u = (CANARD0 + x[3], ELEV0 + x[4])
     f = {fl.name: 0.0 for fl in fields(Measurement)}
     f.update(t_s=t, alpha_rad=ALPHA0 + x[0], q_radps=x[1], theta_rad=THETA0 + x[2],
              gamma_rad=x[2] - x[0] + gamma_offset,
@@ -39,7 +43,7 @@ def _fly(law, n, stick, disturbance=None, plant=None, gamma_offset=None):
     """
     d = law.design.discrete
     A, B = (d.A, d.B) if plant is None else plant
-    x = np.zeros(3)
+    x = np.zeros(A.shape[0])
     u0 = np.array([CANARD0, ELEV0])
     u = u0.copy()
     law.reset(_meas(0.0, x, u))
@@ -48,7 +52,10 @@ def _fly(law, n, stick, disturbance=None, plant=None, gamma_offset=None):
     for k in range(n):
         c = law.update(_meas(k * law.dt_s, x, u, gamma_offset=go(k)), PilotInput(pitch_stick=stick(k)))
         u = np.array([c.canard_rad, c.elevator_rad])
-        x = A @ x + B @ (u - u0) + (disturbance(k) if disturbance else 0.0)
+        w = np.zeros(len(x))
+        if disturbance:
+            w[:3] = disturbance(k)
+        x = A @ x + B @ (u - u0) + w
         g.append(x[2] - x[0] + go(k + 1))
         th.append(x[2])
         cmds.append(u)
@@ -65,7 +72,7 @@ def test_offset_free_tracking_with_a_constant_disturbance():
     assert abs(math.degrees(g[-1]) - 3.0) < 0.01
     assert abs(math.degrees(th[-1])) < 0.01
     # the disturbance estimate took the constant disturbance
-    assert np.allclose(law.xe[3:6], dist, atol=1e-6)
+    assert np.allclose(law.xe[law.nx:law.nx + 3], dist, atol=1e-6)
     assert law.fallback_count == 0
 
 
@@ -77,7 +84,7 @@ def test_offset_free_in_the_measured_gamma_under_a_vertical_wind(measure_gamma):
     g, th, u = _fly(law, 600, lambda k: 0.0, gamma_offset=lambda k: off if k >= 30 else 0.0)
     if measure_gamma:
         # the filter finds the offset (d_γ) and the target moves α so that the measured γ returns
-        assert abs(law.xe[6] - off) < 1e-6
+        assert abs(law.xe[2 * law.nx] - off) < 1e-6
         assert abs(math.degrees(g[-1])) < 0.01
         assert abs(math.degrees(g[29 + 90])) < 0.5 * abs(math.degrees(off))  # half recovered within 3 s
     else:
@@ -88,7 +95,7 @@ def test_offset_free_in_the_measured_gamma_under_a_vertical_wind(measure_gamma):
 
 
 def test_least_squares_target_is_a_steady_state_on_the_reference():
-    d = design_mpc(MODEL, MPCConfig())
+    d = design_mpc(MODEL, MPCConfig(model_actuators=False))  # the thesis' 3-state model
     dm = d.discrete
     d_hat = np.array([1e-3, -2e-3, 5e-4])
     r_gamma, r_theta = math.radians(2.0), 0.0
@@ -102,7 +109,7 @@ def test_forced_failures_fall_back_to_the_plan_then_lq_and_limits_hold():
     cfg = MPCConfig()
     law = MPCLaw(MODEL, cfg)
     d = law.design.discrete
-    x = np.zeros(3)
+    x = np.zeros(d.A.shape[0])
     u0 = np.array([CANARD0, ELEV0])
     u = u0.copy()
     law.reset(_meas(0.0, x, u))
@@ -197,7 +204,8 @@ def _nonlinear_step(config=None, stick=1.0):
     return t, g, th, laws[0]
 
 
-@pytest.mark.parametrize("config, stick", [(None, 1.0), (MPCConfig(rate_hz=120.0, model_actuators=True), -1.0)])
+@pytest.mark.parametrize("config, stick", [(None, 1.0), (MPCConfig(model_actuators=False), -1.0),
+                                           (MPCConfig(rate_hz=120.0), -1.0)])
 def test_nonlinear_aircraft_tracks_a_gamma_step_with_small_theta_change(config, stick):
     t, g, th, law = _nonlinear_step(config, stick)
     sgn = np.sign(stick)
@@ -281,7 +289,7 @@ def _fly_gust(law, n, alpha_wind):
     α = α_ground + α_w, ground velocity and γ = θ − α_ground. Returns the measured Δγ [rad]."""
     d = law.design.discrete
     A, B, E = d.A, d.B, law.design.E_gust
-    x = np.zeros(3)
+    x = np.zeros(A.shape[0])
     u0 = np.array([CANARD0, ELEV0])
     u = u0.copy()
 
@@ -289,6 +297,8 @@ def _fly_gust(law, n, alpha_wind):
         f = {fl.name: 0.0 for fl in fields(Measurement)}
         th, a_g = THETA0 + x[2], ALPHA0 + x[0]
         gam = th - a_g
+        if len(x) == 5:
+            u = (CANARD0 + x[3], ELEV0 + x[4])
         f.update(t_s=k * law.dt_s, alpha_rad=a_g + alpha_wind(k), q_radps=x[1], theta_rad=th, gamma_rad=gam,
                  alpha_trim_rad=ALPHA0, canard_rad=u[0], elevator_rad=u[1], weight_on_wheels=False, speed_mps=95.0,
                  ground_speed_mps=95.0 * math.cos(gam), vertical_speed_mps=95.0 * math.sin(gam))

@@ -149,8 +149,9 @@ class MPCConfig:
         30 Hz (scaled with 1/Ts as ``rn``)
     model_actuators : predict with the first-order actuators too (states
         [α, q, θ, δc, δe], inputs the commands, surface positions measured);
-        the thesis' model has no actuators (False). Recommended above 30 Hz,
-        where the unmodelled 0.05 s lag is a large part of a sample
+        the thesis' model has no actuators (False). Default True: without it the
+        unmodelled 0.05 s lag costs the margin that severe turbulence needs
+        (docs/mpc.md); above 30 Hz it is a large part of a sample too
     actuator_tau_s : actuator time constant [s] of that model (interface.md: 0.05)
     target_dyn_weight : least-squares weight of the dynamics rows of the target system
     target_q_weight : least-squares weight of the q_r = 0 row
@@ -184,7 +185,7 @@ class MPCConfig:
     measure_gamma: bool = True
     qn_gamma: float = 1e-7
     rn_gamma: float = 1e-6
-    model_actuators: bool = False
+    model_actuators: bool = True
     actuator_tau_s: float = 0.05
     target_dyn_weight: float = 1e4
     target_q_weight: float = 1e-4
