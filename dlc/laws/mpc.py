@@ -167,8 +167,8 @@ class MPCConfig:
 
     horizon: int = 5
     rate_hz: float = 30.0
-    q_theta: float = 100.0
-    q_gamma: float = 25.0
+    q_theta: float = 400.0
+    q_gamma: float = 100.0
     r_canard: float = 1.0
     r_elevator: float = 2.0
     kappa: float = 1e-4
