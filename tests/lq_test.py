@@ -339,3 +339,26 @@ def test_gust_alleviation_on_the_nonlinear_aircraft(monkeypatch):
     no = run_one(sc, "lq_test_no_gust_ff", 1, with_trace=False)
     assert on["status"] == "ok" and no["status"] == "ok", (on.get("reason"), no.get("reason"))
     assert on["gamma_peak_deg"] < 0.5 * no["gamma_peak_deg"]
+
+
+def test_gust_feedforward_keeps_canard_headroom():
+    """A strong down-gust: the feedforward is scaled so that it does not take
+    the canard closer than gust_canard_headroom_deg to its +25° stop."""
+    cfg = LQConfig(gust_lag_s=0.0, gust_canard_headroom_deg=8.0)
+    d = design_lq(MODEL, cfg)
+    aw = -math.radians(10.0)  # −u_per_gamma·α_w would ask ≈ +57° of canard
+    assert float(-d.u_per_gamma[0] * aw) > math.radians(25.0)
+    d_, u = _first_command(cfg, aw)
+    assert u[0] == pytest.approx(math.radians(25.0 - 8.0), abs=1e-9)
+    # both surfaces scaled together: the deflection stays along u_per_gamma
+    _, u_calm = _first_command(cfg, 0.0)
+    du = u - u_calm
+    assert du[0] * d.u_per_gamma[1] == pytest.approx(du[1] * d.u_per_gamma[0], rel=1e-6)
+    # a small gust is not scaled
+    _, u_small = _first_command(cfg, -math.radians(0.1))
+    assert np.allclose(u_small - u_calm, d.u_per_gamma * math.radians(0.1), rtol=1e-6)
+
+
+def test_gust_headroom_validation():
+    with pytest.raises(ValueError, match="gust_canard_headroom_deg"):
+        LQConfig(gust_canard_headroom_deg=40.0)

@@ -141,6 +141,11 @@ class LQConfig:
     gust_lag_s : first-order lag on the α_w of the feedforward [s], [0, 2]
         (0.05: stands in for the air-data filtering a real α_w estimate
         has; JSBSim's measurements are exact).
+    gust_canard_headroom_deg : the feedforward is scaled down (both surfaces
+        together) so that it never takes the canard command closer than this
+        to a canard limit [deg], [0, 30]: the canard balances the unstable
+        airframe, and a strong down-gust (moderate turbulence) otherwise
+        drove it onto the +25° stop and the law lost the aircraft.
     rate_hz : update rate [Hz], must divide 120 (thesis: 120 Hz).
     trim_alpha_window : samples of the α_trim moving average (thesis 2000 =
         16.66 s at 120 Hz).
@@ -164,6 +169,7 @@ class LQConfig:
     gust_feedforward: float = 1.0
     alpha_over_ground: bool = True
     gust_lag_s: float = 0.05
+    gust_canard_headroom_deg: float = 8.0
     rate_hz: float = 120.0
     trim_alpha_window: int = DEFAULT_WINDOW
     stick: StickConfig = field(default_factory=StickConfig)
@@ -190,6 +196,9 @@ class LQConfig:
             raise ValueError(f"gust_feedforward must be in [0, 2], got {self.gust_feedforward!r}")
         if not (isinstance(self.gust_lag_s, (int, float)) and 0.0 <= self.gust_lag_s <= 2.0):
             raise ValueError(f"gust_lag_s must be in [0, 2] s, got {self.gust_lag_s!r}")
+        h = self.gust_canard_headroom_deg
+        if not (isinstance(h, (int, float)) and 0.0 <= h <= 30.0):
+            raise ValueError(f"gust_canard_headroom_deg must be in [0, 30] deg, got {h!r}")
         if not (isinstance(self.rate_hz, (int, float)) and self.rate_hz > 0 and _divides_base(self.rate_hz)):
             raise ValueError(f"rate_hz must divide {BASE_RATE_HZ:g} Hz (120, 60, 40, 30, ...), got {self.rate_hz!r}")
         w = self.trim_alpha_window
@@ -396,6 +405,7 @@ class LQLaw:
         self.governor_rad = 0.0
         self._governor_dir = 0.0
         self.alpha_wind_rad = 0.0
+        self.gust_ff_scale = 1.0
         self.x = np.zeros(3)
 
     # -- Law protocol -------------------------------------------------------
@@ -457,13 +467,31 @@ class LQLaw:
         r = np.array([r_theta - r_gamma, 0.0, r_theta])  # eq. 4.6: rα = rθ − rγ, rq = 0
         u = self.u0 - d.L @ (x + d.Rf @ r) - d.Li @ self.xi  # eq. 4.5
         if cfg.gust_feedforward > 0.0:
-            u = u - cfg.gust_feedforward * d.u_per_gamma * self.alpha_wind_rad
+            u = u + self._limit_gust_ff(u, -cfg.gust_feedforward * d.u_per_gamma * self.alpha_wind_rad)
         if not np.all(np.isfinite(u)):
             self.invalid_count += 1
             return self._commands()
         self.u_unsat = u
         self.u_sat = saturate(u, self.u_sat, self.dt_s, self.config.limits)
         return self._commands()
+
+    def _limit_gust_ff(self, u_fb: np.ndarray, ff: np.ndarray) -> np.ndarray:
+        """``ff`` scaled by s ∈ [0, 1] so that the canard command u_fb + s·ff
+        stays ``gust_canard_headroom_deg`` inside the canard limits (s = 0 when
+        the feedback alone is already outside)."""
+        lim = self.config.limits
+        h = math.radians(self.config.gust_canard_headroom_deg)
+        lo, hi = lim.lower_rad[0] + h, lim.upper_rad[0] - h
+        c, f = float(u_fb[0]), float(ff[0])
+        if f > 0.0:
+            room = hi - c
+        elif f < 0.0:
+            room = c - lo
+        else:
+            return ff
+        scale = min(max(room / abs(f), 0.0), 1.0)
+        self.gust_ff_scale = scale
+        return ff * scale
 
     def set_stick_mode(self, mode: str) -> None:
         """Switch the stick mode in flight ("delta" | "setpoint"); set-point →
@@ -521,6 +549,7 @@ class LQLaw:
             "lq_alpha_trim_smooth_rad": float(self.alpha_trim.value),
             "lq_dalpha_rad": float(self.x[0]),
             "lq_alpha_wind_rad": float(self.alpha_wind_rad),
+            "lq_gust_ff_scale": float(self.gust_ff_scale),
         }
 
 
