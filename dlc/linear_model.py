@@ -74,3 +74,45 @@ class LinearModel:
 
     def eigenvalues(self) -> np.ndarray:
         return np.linalg.eigvals(self.A)
+
+
+#: states and inputs of the thesis' design model (eq. 2.4)
+PITCH_STATES = ("alpha_rad", "q_radps", "theta_rad")
+PITCH_INPUTS = ("canard_rad", "elevator_rad")
+
+
+def pitch_model(model: LinearModel) -> LinearModel:
+    """The continuous 3-state model x = [α, q, θ], u = [δc, δe] (eq. 2.4) of ``model``.
+
+    ``model`` must be continuous and have the states ``alpha_rad`` and ``q_radps``
+    and the inputs ``canard_rad`` and ``elevator_rad``; other states and inputs are
+    dropped. When ``theta_rad`` is missing it is appended as θ̇ = q (eq. 2.4).
+
+    Raises
+    ------
+    ValueError
+        If ``model`` is not a continuous :class:`LinearModel` with those states and inputs.
+    """
+    if not isinstance(model, LinearModel):
+        raise ValueError(f"model must be a dlc.linear_model.LinearModel, got {type(model).__name__}")
+    if model.dt_s is not None:
+        raise ValueError("model must be continuous (dt_s None); laws discretise it at their own sample time")
+    for s in PITCH_STATES[:2]:
+        if s not in model.state_names:
+            raise ValueError(f"model lacks state {s!r}; it has {model.state_names}")
+    for u in PITCH_INPUTS:
+        if u not in model.input_names:
+            raise ValueError(f"model lacks input {u!r}; it has {model.input_names}")
+    ju = [model.input_names.index(u) for u in PITCH_INPUTS]
+    if "theta_rad" in model.state_names:
+        js = [model.state_names.index(s) for s in PITCH_STATES]
+        A = model.A[np.ix_(js, js)]
+        B = model.B[np.ix_(js, ju)]
+    else:
+        js = [model.state_names.index(s) for s in PITCH_STATES[:2]]
+        A = np.zeros((3, 3))
+        A[:2, :2] = model.A[np.ix_(js, js)]
+        A[2, 1] = 1.0  # eq. 2.4: θ̇ = q
+        B = np.zeros((3, 2))
+        B[:2] = model.B[np.ix_(js, ju)]
+    return LinearModel(A, B, PITCH_STATES, PITCH_INPUTS, None, dict(model.operating_point))

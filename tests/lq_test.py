@@ -10,7 +10,9 @@ import pytest
 from dlc.analysis.linear_sim import LinearTrim, measurement_from_linear, simulate_linear
 from dlc.analysis.step_metrics import step_metrics
 from dlc.laws.base import Commands, Law, PilotInput
-from dlc.laws.lq import LQConfig, LQLaw, SurfaceLimits, design_lq, design_model, ground_alpha_rad, saturate
+from dlc.laws.base import ground_alpha_rad
+from dlc.laws.lq import LQConfig, LQLaw, SurfaceLimits, design_lq, saturate
+from dlc.linear_model import pitch_model
 from dlc.linear_model import LinearModel
 from dlc.pilot.stick import StickConfig
 
@@ -38,7 +40,7 @@ def test_law_protocol_and_design_shapes():
     assert law.rate_hz == 120.0
     assert d.L.shape == (2, 3) and d.Li.shape == (2, 2) and d.Kaw.shape == (2, 2)
     # θ appended as θ̇ = q when the model has only α, q
-    m3 = design_model(MODEL)
+    m3 = pitch_model(MODEL)
     assert m3.state_names == ("alpha_rad", "q_radps", "theta_rad")
     assert m3.A[2, 1] == 1.0 and np.all(m3.B[2] == 0)
 
@@ -332,6 +334,7 @@ def test_gust_alleviation_on_the_nonlinear_aircraft(monkeypatch):
     sc = load_scenario(Path(__file__).resolve().parents[1] / "scripts" / "gust_vertical.toml")
     from dlc.laws import registry
 
+    registry.load_known_laws()  # register every law first, or the copy below would lose those imported later
     monkeypatch.setattr(registry, "_REGISTRY", dict(registry._REGISTRY))  # the test law stays local
     off = LQConfig(gust_feedforward=0.0, alpha_over_ground=False)
     register_law("lq_test_no_gust_ff", lambda sim, trim, args: lqm.make_lq_laws(sim, trim, args, config=off))

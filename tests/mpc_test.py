@@ -8,7 +8,8 @@ import numpy as np
 import pytest
 
 from dlc.laws.base import Measurement, PilotInput
-from dlc.laws.mpc import MPCConfig, MPCLaw, design_mpc, ground_alpha_rad
+from dlc.laws.base import ground_alpha_rad
+from dlc.laws.mpc import MPCConfig, MPCLaw, design_mpc
 from dlc.linear_model import LinearModel
 
 A2 = np.array([[-0.8378, 0.9704], [3.5242, -0.8461]])

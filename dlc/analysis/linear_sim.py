@@ -71,7 +71,7 @@ def simulate_linear(model3: LinearModel, law, pilot: Callable[[float], PilotInpu
 
     Parameters
     ----------
-    model3 : continuous 3-state model (see :func:`dlc.laws.lq.design_model`)
+    model3 : continuous 3-state model (see :func:`dlc.linear_model.pitch_model`)
     law : a Law commanding ``canard_rad``/``elevator_rad`` (``rate_hz`` dividing ``rate_hz``)
     pilot : a PilotInput, or ``pilot(t_s) -> PilotInput``
     duration_s : simulated time [s] (> 0)

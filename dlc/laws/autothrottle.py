@@ -30,9 +30,8 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass
 
-from dlc.laws.base import Commands, Measurement, PilotInput
+from dlc.laws.base import Commands, Measurement, PilotInput, check_rate_hz
 
-BASE_RATE_HZ = 120.0
 
 
 @dataclass(frozen=True)
@@ -77,9 +76,7 @@ class AutoThrottleConfig:
             raise ValueError(f"throttle_min ({self.throttle_min}) must be < throttle_max ({self.throttle_max})")
         if self.speed_ref_mps is not None:
             chk("speed_ref_mps", 30.0, 400.0)
-        r = self.rate_hz
-        if not (isinstance(r, (int, float)) and r > 0 and abs(BASE_RATE_HZ / r - round(BASE_RATE_HZ / r)) < 1e-9):
-            raise ValueError(f"rate_hz must divide {BASE_RATE_HZ:g} Hz, got {r!r}")
+        check_rate_hz(self.rate_hz)
 
 
 class AutoThrottle:

@@ -10,6 +10,7 @@ body x forward, y right, z down; angles positive by the right-hand rule.
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass, field
 from typing import Protocol, runtime_checkable
 
@@ -145,3 +146,39 @@ class Law(Protocol):
 
     def update(self, meas: Measurement, pilot: PilotInput) -> Commands:
         """One step of the law."""
+
+
+#: the simulation loop's base rate [Hz]; every law's rate must divide it
+BASE_RATE_HZ = 120.0
+
+
+def check_rate_hz(rate_hz, name: str = "rate_hz") -> None:
+    """Raise ValueError unless ``rate_hz`` is a positive rate that divides 120 Hz."""
+    ok = isinstance(rate_hz, (int, float)) and not isinstance(rate_hz, bool) and rate_hz > 0 and math.isfinite(rate_hz)
+    if ok:
+        n = BASE_RATE_HZ / rate_hz
+        ok = abs(n - round(n)) < 1e-9 and round(n) >= 1
+    if not ok:
+        raise ValueError(f"{name} must divide {BASE_RATE_HZ:g} Hz (120, 60, 40, 30, 24, 20, ...), got {rate_hz!r}")
+
+
+def ground_alpha_rad(meas: Measurement) -> float:
+    """Angle of attack of the velocity over the ground [rad].
+
+    atan(w_b / u_b) of the inertial velocity (ground speed along the track,
+    vertical speed) rotated into body axes (3-2-1 Euler angles ψ, θ, φ), as
+    JSBSim defines α for the air velocity. In still air it equals the air-data
+    α; α − α_ground is the wind's part of the angle of attack (used by the gust
+    alleviation of the LQ and MPC laws). NaN when the ground velocity does not
+    point forwards (u_b ≤ 0) or is not finite.
+    """
+    vh = meas.ground_speed_mps
+    vn, ve, vd = vh * math.cos(meas.track_rad), vh * math.sin(meas.track_rad), -meas.vertical_speed_mps
+    cph, sph = math.cos(meas.phi_rad), math.sin(meas.phi_rad)
+    cth, sth = math.cos(meas.theta_rad), math.sin(meas.theta_rad)
+    cps, sps = math.cos(meas.psi_rad), math.sin(meas.psi_rad)
+    u_b = cth * cps * vn + cth * sps * ve - sth * vd
+    w_b = (cph * sth * cps + sph * sps) * vn + (cph * sth * sps - sph * cps) * ve + cph * cth * vd
+    if not (math.isfinite(u_b) and math.isfinite(w_b)) or u_b <= 0.0:
+        return math.nan
+    return math.atan2(w_b, u_b)

@@ -32,9 +32,8 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass
 
-from dlc.laws.base import Commands, Measurement, PilotInput
+from dlc.laws.base import Commands, Measurement, PilotInput, check_rate_hz
 
-BASE_RATE_HZ = 120.0
 G_MPS2 = 9.80665
 HOLD_MODES = ("track", "heading")
 
@@ -105,9 +104,7 @@ class LateralConfig:
         chk("pedal_beta_deg", 0.0, 15.0)
         chk("aileron_max_deg", 0.0, 30.0, True)
         chk("rudder_max_deg", 0.0, 30.0, True)
-        r = self.rate_hz
-        if not (isinstance(r, (int, float)) and r > 0 and abs(BASE_RATE_HZ / r - round(BASE_RATE_HZ / r)) < 1e-9):
-            raise ValueError(f"rate_hz must divide {BASE_RATE_HZ:g} Hz, got {r!r}")
+        check_rate_hz(self.rate_hz)
 
 
 class LateralLaw:

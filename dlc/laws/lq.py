@@ -35,9 +35,9 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from dlc.laws.base import Commands, Measurement, PilotInput
+from dlc.laws.base import Commands, Measurement, PilotInput, check_rate_hz, ground_alpha_rad
 from dlc.laws.trim_alpha import DEFAULT_WINDOW, MovingAverage
-from dlc.linear_model import LinearModel
+from dlc.linear_model import LinearModel, pitch_model
 from dlc.pilot.stick import StickConfig, StickMapper
 
 #: state names of the design model (eq. 2.4)
@@ -45,7 +45,6 @@ STATES = ("alpha_rad", "q_radps", "theta_rad")
 #: input names of the design model
 INPUTS = ("canard_rad", "elevator_rad")
 #: the loop's base rate [Hz]
-BASE_RATE_HZ = 120.0
 
 
 @dataclass(frozen=True)
@@ -199,8 +198,7 @@ class LQConfig:
         h = self.gust_canard_headroom_deg
         if not (isinstance(h, (int, float)) and 0.0 <= h <= 30.0):
             raise ValueError(f"gust_canard_headroom_deg must be in [0, 30] deg, got {h!r}")
-        if not (isinstance(self.rate_hz, (int, float)) and self.rate_hz > 0 and _divides_base(self.rate_hz)):
-            raise ValueError(f"rate_hz must divide {BASE_RATE_HZ:g} Hz (120, 60, 40, 30, ...), got {self.rate_hz!r}")
+        check_rate_hz(self.rate_hz)
         w = self.trim_alpha_window
         if isinstance(w, bool) or not isinstance(w, (int, np.integer)) or not 1 <= w <= 10**7:
             raise ValueError(f"trim_alpha_window must be an integer in [1, 1e7] samples, got {w!r}")
@@ -208,11 +206,6 @@ class LQConfig:
             raise ValueError(f"stick must be a StickConfig, got {type(self.stick).__name__}")
         if not isinstance(self.limits, SurfaceLimits):
             raise ValueError(f"limits must be a SurfaceLimits, got {type(self.limits).__name__}")
-
-
-def _divides_base(rate_hz: float) -> bool:
-    n = BASE_RATE_HZ / rate_hz
-    return abs(n - round(n)) < 1e-9 and round(n) >= 1
 
 
 @dataclass(frozen=True)
@@ -250,39 +243,6 @@ class LQDesign:
         return np.hstack([self.L, self.Li])
 
 
-def design_model(model: LinearModel) -> LinearModel:
-    """The 3-state model x = [α, q, θ], u = [δc, δe] (eq. 2.4) from ``model``.
-
-    ``model`` must be continuous and have the states ``alpha_rad`` and
-    ``q_radps`` and the inputs ``canard_rad`` and ``elevator_rad`` (other
-    states and inputs are dropped). When ``theta_rad`` is missing it is
-    appended as θ̇ = q.
-    """
-    if not isinstance(model, LinearModel):
-        raise ValueError(f"model must be a dlc.linear_model.LinearModel, got {type(model).__name__}")
-    if model.dt_s is not None:
-        raise ValueError("model must be continuous (dt_s None) for the continuous LQR")
-    for s in STATES[:2]:
-        if s not in model.state_names:
-            raise ValueError(f"model lacks state {s!r}; it has {model.state_names}")
-    for u in INPUTS:
-        if u not in model.input_names:
-            raise ValueError(f"model lacks input {u!r}; it has {model.input_names}")
-    ju = [model.input_names.index(u) for u in INPUTS]
-    if "theta_rad" in model.state_names:
-        js = [model.state_names.index(s) for s in STATES]
-        A = model.A[np.ix_(js, js)]
-        B = model.B[np.ix_(js, ju)]
-    else:
-        js = [model.state_names.index(s) for s in STATES[:2]]
-        A = np.zeros((3, 3))
-        A[:2, :2] = model.A[np.ix_(js, js)]
-        A[2, 1] = 1.0  # eq. 2.4: θ̇ = q
-        B = np.zeros((3, 2))
-        B[:2] = model.B[np.ix_(js, ju)]
-    return LinearModel(A, B, STATES, INPUTS, None, dict(model.operating_point))
-
-
 def augment(model3: LinearModel) -> tuple[np.ndarray, np.ndarray]:
     """The augmented model of eq. 4.1: states [α, q, θ, iθ, iγ] with
     i̇θ = rθ − θ and i̇γ = rγ − γ = rγ − θ + α (references as exogenous inputs)."""
@@ -317,7 +277,7 @@ def design_lq(model: LinearModel, config: LQConfig | None = None) -> LQDesign:
     cfg = config if config is not None else LQConfig()
     if not isinstance(cfg, LQConfig):
         raise ValueError(f"config must be an LQConfig, got {type(cfg).__name__}")
-    m3 = design_model(model)
+    m3 = pitch_model(model)
     Aa, Ba = augment(m3)
     Q = np.diag([cfg.q_alpha, cfg.q_q, cfg.q_theta, cfg.q_i_theta, cfg.q_i_gamma])
     R = np.diag([cfg.r_canard, cfg.r_elevator])
@@ -338,24 +298,6 @@ def design_lq(model: LinearModel, config: LQConfig | None = None) -> LQDesign:
     # steady state at constant θ: A_αq [Δα; 0] + B_αq u = 0 with Δα = −Δγ
     u_per_gamma = np.linalg.solve(m3.B[:2], m3.A[:2, 0])
     return LQDesign(L, Li, Kaw, Rf, Aa, Ba, E, u_per_gamma, m3, cfg)
-
-
-def ground_alpha_rad(meas: Measurement) -> float:
-    """Angle of attack of the velocity over the ground [rad]: the angle of the
-    ground velocity (horizontal ground speed along the track, vertical speed;
-    inertial data) in the body x–z plane, atan(w_b/u_b) as JSBSim defines α.
-    In still air it equals the air-data α; α − α_ground is the wind's part of
-    the angle of attack. NaN when the ground velocity points backwards."""
-    vh = meas.ground_speed_mps
-    vn, ve, vd = vh * math.cos(meas.track_rad), vh * math.sin(meas.track_rad), -meas.vertical_speed_mps
-    cph, sph = math.cos(meas.phi_rad), math.sin(meas.phi_rad)
-    cth, sth = math.cos(meas.theta_rad), math.sin(meas.theta_rad)
-    cps, sps = math.cos(meas.psi_rad), math.sin(meas.psi_rad)
-    u_b = cth * cps * vn + cth * sps * ve - sth * vd
-    w_b = (cph * sth * cps + sph * sps) * vn + (cph * sth * sps - sph * cps) * ve + cph * cth * vd
-    if u_b <= 0.0:
-        return math.nan
-    return math.atan2(w_b, u_b)
 
 
 def saturate(u_cmd: np.ndarray, u_prev: np.ndarray, dt_s: float, limits: SurfaceLimits) -> np.ndarray:

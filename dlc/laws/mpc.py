@@ -71,18 +71,17 @@ from dataclasses import dataclass, field
 import numpy as np
 import scipy.linalg
 
-from dlc.laws.base import Commands, Measurement, PilotInput
+from dlc.laws.base import Commands, Measurement, PilotInput, check_rate_hz, ground_alpha_rad
 from dlc.laws.fastmpc.problem import M_THETA_GAMMA, build_problem
 from dlc.laws.fastmpc.solver import STATUS_MAX_ITER, STATUS_NAMES, FastMPCSolver
 from dlc.laws.trim_alpha import DEFAULT_WINDOW, MovingAverage
-from dlc.linear_model import LinearModel
+from dlc.linear_model import LinearModel, pitch_model
 from dlc.pilot.stick import StickConfig, StickMapper
 
 #: state names of the prediction model (eq. 2.4)
 STATES = ("alpha_rad", "q_radps", "theta_rad")
 #: input names of the prediction model
 INPUTS = ("canard_rad", "elevator_rad")
-BASE_RATE_HZ = 120.0
 SOLVERS = ("fast", "osqp")
 
 
@@ -202,10 +201,7 @@ class MPCConfig:
         N = self.horizon
         if isinstance(N, bool) or not isinstance(N, (int, np.integer)) or not 2 <= N <= 30:
             raise ValueError(f"horizon must be an integer in 2 … 30, got {N!r}")
-        _finite("rate_hz", self.rate_hz, 0.0, BASE_RATE_HZ, lo_open=True)
-        k = BASE_RATE_HZ / self.rate_hz
-        if abs(k - round(k)) > 1e-9:
-            raise ValueError(f"rate_hz must divide {BASE_RATE_HZ:g} Hz (120, 60, 40, 30, 24, 20, ...), got {self.rate_hz!r}")
+        check_rate_hz(self.rate_hz)
         for name in ("q_theta", "q_gamma"):
             _finite(name, getattr(self, name), 0.0, 1e8)
         for name in ("r_canard", "r_elevator"):
@@ -266,34 +262,6 @@ class MPCConfig:
         return math.radians(self.rate_dps)
 
 
-def prediction_model(model: LinearModel) -> LinearModel:
-    """The continuous 3-state model x = [α, q, θ], u = [δc, δe] (eq. 2.4) from ``model``
-    (θ appended as θ̇ = q when missing; other states/inputs dropped)."""
-    if not isinstance(model, LinearModel):
-        raise ValueError(f"model must be a dlc.linear_model.LinearModel, got {type(model).__name__}")
-    if model.dt_s is not None:
-        raise ValueError("model must be continuous (dt_s None); the law discretises it at its sample time")
-    for s in STATES[:2]:
-        if s not in model.state_names:
-            raise ValueError(f"model lacks state {s!r}; it has {model.state_names}")
-    for u in INPUTS:
-        if u not in model.input_names:
-            raise ValueError(f"model lacks input {u!r}; it has {model.input_names}")
-    ju = [model.input_names.index(u) for u in INPUTS]
-    if "theta_rad" in model.state_names:
-        js = [model.state_names.index(s) for s in STATES]
-        A = model.A[np.ix_(js, js)]
-        B = model.B[np.ix_(js, ju)]
-    else:
-        js = [model.state_names.index(s) for s in STATES[:2]]
-        A = np.zeros((3, 3))
-        A[:2, :2] = model.A[np.ix_(js, js)]
-        A[2, 1] = 1.0
-        B = np.zeros((3, 2))
-        B[:2] = model.B[np.ix_(js, ju)]
-    return LinearModel(A, B, STATES, INPUTS, None, dict(model.operating_point))
-
-
 @dataclass(frozen=True)
 class MPCDesign:
     """Everything the law precomputes from the model and the configuration.
@@ -338,7 +306,7 @@ def design_mpc(model: LinearModel, config: MPCConfig | None = None) -> MPCDesign
     cfg = config if config is not None else MPCConfig()
     if not isinstance(cfg, MPCConfig):
         raise ValueError(f"config must be an MPCConfig, got {type(cfg).__name__}")
-    m3 = prediction_model(model)
+    m3 = pitch_model(model)
     dt = cfg.dt_s
     M = M_THETA_GAMMA
     qn, rn = list(cfg.qn), list(cfg.rn)
@@ -400,24 +368,6 @@ def design_mpc(model: LinearModel, config: MPCConfig | None = None) -> MPCDesign
     W = np.diag([cfg.target_dyn_weight] * nx + [1.0, cfg.target_q_weight, 1.0])
     T = np.linalg.pinv(W @ Ms) @ W
     return MPCDesign(m3, dm, pb, Ae, Be, Ce, M_kf, K_kf, T, cfg, E_gust)
-
-
-def ground_alpha_rad(meas: Measurement) -> float:
-    """Angle of attack of the velocity over the ground [rad]: atan(w_b / u_b) of
-    the ground velocity (ground speed along the track, vertical speed) in body axes
-    (3-2-1 Euler angles ψ, θ, φ), as JSBSim defines α for the air velocity. In still
-    air it equals the air-data α; α_air − α_ground is the wind's angle of attack.
-    NaN when the ground velocity does not point forwards (u_b ≤ 0) or is not finite."""
-    vh = meas.ground_speed_mps
-    vn, ve, vd = vh * math.cos(meas.track_rad), vh * math.sin(meas.track_rad), -meas.vertical_speed_mps
-    cph, sph = math.cos(meas.phi_rad), math.sin(meas.phi_rad)
-    cth, sth = math.cos(meas.theta_rad), math.sin(meas.theta_rad)
-    cps, sps = math.cos(meas.psi_rad), math.sin(meas.psi_rad)
-    u_b = cth * cps * vn + cth * sps * ve - sth * vd
-    w_b = (cph * sth * cps + sph * sps) * vn + (cph * sth * sps - sph * cps) * ve + cph * cth * vd
-    if not (math.isfinite(u_b) and math.isfinite(w_b)) or u_b <= 0.0:
-        return math.nan
-    return math.atan2(w_b, u_b)
 
 
 #: Kalman variances (at 30 Hz) of the actuator states when ``model_actuators``
