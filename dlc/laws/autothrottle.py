@@ -30,7 +30,7 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass
 
-from dlc.laws.base import Commands, Measurement, PilotInput, check_rate_hz
+from dlc.laws.base import Commands, Measurement, PilotInput, check_number, check_rate_hz
 
 
 
@@ -60,11 +60,7 @@ class AutoThrottleConfig:
 
     def __post_init__(self):
         def chk(name, lo, hi, lo_open=False):
-            v = getattr(self, name)
-            ok = isinstance(v, (int, float)) and not isinstance(v, bool) and math.isfinite(v)
-            ok = ok and (v > lo if lo_open else v >= lo) and v <= hi
-            if not ok:
-                raise ValueError(f"{name} must be a finite number in {'(' if lo_open else '['}{lo}, {hi}], got {v!r}")
+            check_number(name, getattr(self, name), lo, hi, lo_open)
 
         chk("kp_per_mps", 0.0, 1.0, lo_open=True)
         chk("ki_per_mps_s", 0.0, 1.0)

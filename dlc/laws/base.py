@@ -148,6 +148,16 @@ class Law(Protocol):
         """One step of the law."""
 
 
+def check_number(name: str, value, lo: float, hi: float, lo_open: bool = False) -> None:
+    """Raise ValueError naming ``name`` and the allowed range unless ``value`` is a
+    finite real number (not a bool) in [lo, hi] (or (lo, hi] with ``lo_open``)."""
+    ok = isinstance(value, (int, float)) and not isinstance(value, bool) and math.isfinite(value)
+    if ok:
+        ok = (value > lo if lo_open else value >= lo) and value <= hi
+    if not ok:
+        raise ValueError(f"{name} must be a finite number in {'(' if lo_open else '['}{lo:g}, {hi:g}], got {value!r}")
+
+
 #: the simulation loop's base rate [Hz]; every law's rate must divide it
 BASE_RATE_HZ = 120.0
 

@@ -32,7 +32,7 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass
 
-from dlc.laws.base import Commands, Measurement, PilotInput, check_rate_hz
+from dlc.laws.base import Commands, Measurement, PilotInput, check_number, check_rate_hz
 
 G_MPS2 = 9.80665
 HOLD_MODES = ("track", "heading")
@@ -84,11 +84,7 @@ class LateralConfig:
 
     def __post_init__(self):
         def chk(name, lo, hi, lo_open=False):
-            v = getattr(self, name)
-            ok = isinstance(v, (int, float)) and not isinstance(v, bool) and math.isfinite(v)
-            ok = ok and (v > lo if lo_open else v >= lo) and v <= hi
-            if not ok:
-                raise ValueError(f"{name} must be a finite number in {'(' if lo_open else '['}{lo}, {hi}], got {v!r}")
+            check_number(name, getattr(self, name), lo, hi, lo_open)
 
         chk("roll_rate_max_dps", 0.0, 180.0, True)
         chk("stick_deadband", 0.0, 0.5)

@@ -71,7 +71,7 @@ from dataclasses import dataclass, field
 import numpy as np
 import scipy.linalg
 
-from dlc.laws.base import Commands, Measurement, PilotInput, check_rate_hz, ground_alpha_rad
+from dlc.laws.base import Commands, Measurement, PilotInput, check_number, check_rate_hz, ground_alpha_rad
 from dlc.laws.fastmpc.problem import M_THETA_GAMMA, build_problem
 from dlc.laws.fastmpc.solver import STATUS_MAX_ITER, STATUS_NAMES, FastMPCSolver
 from dlc.laws.trim_alpha import DEFAULT_WINDOW, MovingAverage
@@ -85,13 +85,7 @@ INPUTS = ("canard_rad", "elevator_rad")
 SOLVERS = ("fast", "osqp")
 
 
-def _finite(name, v, lo, hi, lo_open=False):
-    ok = isinstance(v, (int, float)) and not isinstance(v, bool) and math.isfinite(v)
-    if ok:
-        ok = (v > lo if lo_open else v >= lo) and v <= hi
-    if not ok:
-        br = "(" if lo_open else "["
-        raise ValueError(f"{name} must be a finite number in {br}{lo:g}, {hi:g}], got {v!r}")
+_finite = check_number
 
 
 def _diag(name, v, n, allow_zero=False):
