@@ -327,3 +327,30 @@ def test_gust_model_rejects_a_vertical_wind_through_the_prediction():
         assert law.fallback_count == 0
     # the measured disturbance is compensated before it moves the path: a far smaller excursion
     assert peaks[True] < 0.25 * peaks[False], peaks
+
+
+@pytest.mark.parametrize("solver", ["fast", "osqp"])
+def test_qp_amplitude_limits_are_the_travel_about_the_engage_positions(solver):
+    # engaged with the canard 5° below its +25° stop: the QP's plan (deviations from
+    # the engage positions) must respect the real travel, not the absolute ±limits
+    cfg = MPCConfig(solver=solver)
+    law = MPCLaw(MODEL, cfg)
+    d = law.design.discrete
+    u0 = np.array([math.radians(20.0), ELEV0])
+    x = np.zeros(d.A.shape[0])
+    u = u0.copy()
+    law.reset(_meas(0.0, x[:3], u))
+    assert np.allclose(law.u0, u0)
+    lo, hi = cfg.lower_rad - u0, cfg.upper_rad - u0
+    peak = -np.inf
+    for k in range(90):
+        stick = 1.0 if k >= 5 else 0.0
+        surf = u0 + x[3:] if len(x) == 5 else u  # the actuator model's positions are states
+        c = law.update(_meas(k * law.dt_s, x[:3], surf), PilotInput(pitch_stick=stick))
+        u = np.array([c.canard_rad, c.elevator_rad])
+        assert law.source == 0 and law.fallback_count == 0
+        plan = law.solver.plan_u()
+        assert np.all(plan >= lo - 1e-9) and np.all(plan <= hi + 1e-9), (k, np.degrees(plan + u0))
+        peak = max(peak, u[0])
+        x = d.A @ x + d.B @ (u - u0)
+    assert peak > math.radians(24.0)  # the canard limit was active (the test tests something)

@@ -89,6 +89,32 @@ def test_real_run_one_never_raises_on_a_broken_law(monkeypatch):
     assert row["status"] == "failed" and "no_such_law" in row["reason"]
 
 
+class _NoseUpLaw:
+    """Full aft canard and elevator from the first sample: the aircraft departs."""
+
+    name = "nose_up"
+    rate_hz = 30.0
+
+    def reset(self, meas):
+        pass
+
+    def update(self, meas, pilot):
+        from dlc.laws.base import Commands
+
+        return Commands(canard_rad=np.radians(25.0), elevator_rad=np.radians(-28.72))
+
+
+def test_real_run_that_diverges_is_recorded_with_the_reason(monkeypatch):
+    # a law that pulls full nose-up: the divergence guard stops the run and names why
+    import dlc.laws.registry as registry
+
+    monkeypatch.setattr(registry, "get_law", lambda name: (lambda sim, trim, args: [_NoseUpLaw()]))
+    sc = Scenario(name="t", kind="steady", laws=("lq",), seeds=(1,), duration_s=30.0)
+    row = runner.run_one(sc, "nose_up", 1, with_trace=False)
+    assert row["status"] == "diverged", row
+    assert "at t =" in row["reason"] and row["sim_time_s"] < 30.0
+
+
 def test_bad_workers_rejected():
     with pytest.raises(ValueError, match="workers"):
         runner.make_executor(-1)

@@ -487,6 +487,9 @@ class MPCLaw:
         self.xe[self.nx:2 * self.nx] = x - A @ x  # x is a steady state with u = 0; d̂_γ = 0
         self.x_meas = x
         self.solver.reset()
+        # the QP works in deviations from u0: its amplitude limits are the surface
+        # travel about the positions at engage (not the absolute travel)
+        self.solver.set_amplitude_limits(*self._limits_dev())
         self._lq_engaged = False
         self._engaged = True
 

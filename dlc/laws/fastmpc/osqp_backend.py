@@ -128,6 +128,20 @@ class OSQPBackend:
         """Forget the plan (the next solve starts from OSQP's own last iterate, unshifted)."""
         self._have_plan = False
 
+    def set_amplitude_limits(self, u_min, u_max) -> None:
+        """Replace the amplitude limits u_min < u_max (m,) [rad] of every stage
+        (as :meth:`FastMPCSolver.set_amplitude_limits`). Forgets the plan."""
+        from dlc.laws.fastmpc.solver import _check_limits
+
+        pb = self.problem
+        m = pb.m
+        lo, hi = _check_limits(u_min, u_max, m)
+        for j in range(pb.N):
+            r = self._ne + j * 2 * m
+            self._l[r:r + m] = lo
+            self._u[r:r + m] = hi
+        self._have_plan = False
+
     def set_kmax(self, kmax: int) -> None:  # interface compatibility (no Kmax in OSQP)
         pass
 

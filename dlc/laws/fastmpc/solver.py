@@ -644,6 +644,17 @@ def newton_direction_kernel(mats, lim, vecs, par, iw, Z, NU, W2, W3, out_dz, out
 # ---------------------------------------------------------------------------
 
 
+def _check_limits(u_min, u_max, m):
+    """(u_min, u_max) as float arrays of shape (m,), finite, u_min < u_max; else ValueError."""
+    lo = np.asarray(u_min, dtype=np.float64).ravel()
+    hi = np.asarray(u_max, dtype=np.float64).ravel()
+    if lo.shape != (m,) or hi.shape != (m,):
+        raise ValueError(f"u_min and u_max must have shape ({m},), got {lo.shape} and {hi.shape}")
+    if not (np.all(np.isfinite(lo)) and np.all(np.isfinite(hi)) and np.all(lo < hi)):
+        raise ValueError(f"u_min < u_max must be finite, got u_min={lo}, u_max={hi}")
+    return lo, hi
+
+
 class FastMPCSolver:
     """The Fast MPC solver for one :class:`MPCProblem` (workspaces allocated once).
 
@@ -711,6 +722,15 @@ class FastMPCSolver:
 
     def reset(self) -> None:
         """Forget the plan: the next solve cold-starts."""
+        self._have_plan = False
+
+    def set_amplitude_limits(self, u_min, u_max) -> None:
+        """Replace the amplitude limits u_min < u_max (m,) [rad] of every stage (the
+        law's deviation limits move with the surface positions at engage); the
+        rate limit is unchanged. Forgets the plan."""
+        lo, hi = _check_limits(u_min, u_max, self.problem.m)
+        self._lim[0] = lo
+        self._lim[1] = hi
         self._have_plan = False
 
     def solve(self, x0, u_prev, w, xr, ur, shift: bool = True) -> int:
