@@ -62,6 +62,23 @@ def test_failure_recorded_study_continues_and_resume_skips_done(env, workers):
     assert len(calls(callfile)) == 9 and calls(callfile)[-1] == "mpc:2"
 
 
+def test_a_row_cut_short_by_a_crash_is_flown_again(env):
+    out, callfile = env
+    sc = Scenario(name="t", laws=("lq",), seeds=(1, 3, 4))
+    runs = runner.plan([sc])
+    runner.run_study(runs, out, workers=0, run_fn=fake_run, progress=False)
+    p = out / "results.csv"
+    lines = p.read_text().splitlines()
+    p.write_text("\n".join(lines[:-1]) + "\n" + lines[-1][:40])  # the last write stopped half way
+    rows = runner.run_study(runs, out, workers=0, run_fn=fake_run, progress=False)
+    assert calls(callfile) == ["lq:1", "lq:3", "lq:4", "lq:4"]
+    assert [r["status"] for r in rows] == ["ok"] * 3
+    with open(p, newline="") as fh:
+        r = list(csv.reader(fh))
+    assert r[-1][0] == runner.run_key(sc, "lq", 4) and len(r[-1]) == len(runner.COLUMNS)  # not glued to the stub
+    assert len(runner.read_rows(p)) == 3
+
+
 def test_key_depends_on_scenario_content_law_and_seed():
     a = Scenario(name="a", seeds=(1,))
     b = Scenario(name="b", seeds=(1, 2), description="other text")  # same content

@@ -225,12 +225,17 @@ def _relative_time(rec, t0: float):
 
 # ---------------------------------------------------------------------- CSV
 def read_rows(path: str | Path) -> list[dict]:
-    """Rows of a results CSV (strings as written); [] if the file does not exist."""
+    """Rows of a results CSV (strings as written); [] if the file does not exist.
+
+    Incomplete rows (fewer or more fields than the header: a write cut short by
+    a crash) are dropped, so that run counts as not done and is flown again.
+    """
     p = Path(path)
     if not p.exists():
         return []
     with open(p, newline="") as fh:
-        return list(csv.DictReader(fh))
+        rows = list(csv.DictReader(fh))
+    return [r for r in rows if None not in r and all(v is not None for v in r.values())]
 
 
 def latest_rows(rows: Iterable[dict]) -> dict[str, dict]:
@@ -252,6 +257,11 @@ class _CsvAppender:
             if header and tuple(header) != COLUMNS:
                 raise ValueError(f"{path}: existing results file has other columns; use another --out folder")
         self.fh = open(path, "a", newline="")
+        if not new:
+            with open(path, "rb") as fh:
+                fh.seek(-1, os.SEEK_END)
+                if fh.read(1) not in (b"\n", b"\r"):
+                    self.fh.write("\r\n")  # a row cut short: the next row starts on its own line
         self.w = csv.DictWriter(self.fh, fieldnames=COLUMNS, extrasaction="ignore")
         if new:
             self.w.writeheader()
