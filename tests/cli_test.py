@@ -170,3 +170,24 @@ def test_full_scripted_approach_dlc_law(tmp_path, law):
     s, rec = fly(law=law, out=tmp_path, plot=False)
     assert s["law"] == law and s["status"] == "touchdown"
     assert s["max_abs_dtheta_deg"] < 2.0  # direct lift: the flight path moves, the attitude hardly
+
+
+@pytest.mark.parametrize("argv", [["fly", "--mpc-rate-hz", "7"], ["fly", "--mpc-rate-hz", "240"], ["fly", "--kmax", "0"],
+                                  ["steps", "--law", "mpc", "--mpc-rate-hz", "abc"], ["fly", "--horizon", "31"]])
+def test_bad_mpc_options_are_usage_errors(argv, capsys):
+    with pytest.raises(SystemExit) as e:
+        cli.main(argv)
+    assert e.value.code == 2
+    err = capsys.readouterr().err
+    assert any(opt in err for opt in ("--mpc-rate-hz", "--kmax", "horizon"))
+
+
+def test_mpc_options_reach_the_law(tmp_path, capsys):
+    rc = cli.main(["fly", "--law", "mpc", "--mpc-rate-hz", "60", "--kmax", "3", "--horizon", "8",
+                   "--duration-s", "1", "--no-plot", "--json", "--out", str(tmp_path)])
+    assert rc == 0
+    import argparse
+
+    from dlc.laws.mpc import config_from_args
+    cfg = config_from_args(argparse.Namespace(mpc_rate=60.0, kmax=3, horizon=8))
+    assert (cfg.rate_hz, cfg.kmax, cfg.horizon) == (60.0, 3, 8)

@@ -30,3 +30,41 @@ def output_folder(path, option: str) -> Path:
     if not os.access(out, os.W_OK):
         raise ValueError(f"{option} {str(out)!r} is not a writable folder")
     return out
+
+
+def parse_mpc_rate_hz(text) -> float:
+    """An MPC sample rate from the command line: a rate that divides the 120 Hz loop
+    (120, 60, 40, 30, 24, 20, ...); ``argparse.ArgumentTypeError`` naming the rule otherwise."""
+    import argparse
+
+    from dlc.laws.base import check_rate_hz
+
+    try:
+        r = float(str(text).strip())
+        check_rate_hz(r, "--mpc-rate-hz")
+    except ValueError as exc:
+        msg = str(exc) if "--mpc-rate-hz" in str(exc) else f"--mpc-rate-hz must be a number that divides 120 Hz, got {text!r}"
+        raise argparse.ArgumentTypeError(msg) from None
+    return r
+
+
+def parse_kmax(text) -> int:
+    """The Fast MPC iteration cap Kmax from the command line (an integer in 1 … 100)."""
+    import argparse
+
+    try:
+        k = int(str(text).strip())
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"--kmax must be an integer in 1 … 100, got {text!r}") from None
+    if not 1 <= k <= 100:
+        raise argparse.ArgumentTypeError(f"--kmax must be an integer in 1 … 100, got {k}")
+    return k
+
+
+def add_mpc_options(parser) -> None:
+    """``--mpc-rate-hz`` and ``--kmax`` for commands that can fly the MPC law
+    (read by :func:`dlc.laws.mpc.make_mpc_laws`; ignored by the other laws)."""
+    parser.add_argument("--mpc-rate-hz", dest="mpc_rate", type=parse_mpc_rate_hz, metavar="HZ",
+                        help="MPC sample rate, a divisor of the 120 Hz loop (default 30, the thesis' choice)")
+    parser.add_argument("--kmax", type=parse_kmax, metavar="K",
+                        help="Fast MPC Newton iteration cap Kmax (1 … 100; default the law's, 5)")

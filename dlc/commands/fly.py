@@ -36,7 +36,8 @@ from pathlib import Path
 import numpy as np
 
 from dlc import properties as P
-from dlc.commands import output_folder
+from dlc.commands import add_mpc_options, output_folder
+from dlc.commands.steps import parse_horizon
 from dlc.laws.base import Measurement, PilotInput
 
 _R2D = 180.0 / math.pi
@@ -123,6 +124,8 @@ def register(subparsers) -> None:
     p.add_argument("--flightgear-port", type=int, default=None, help="send FlightGear native UDP output to localhost:PORT")
     p.add_argument("--no-plot", action="store_true", help="skip approach.png")
     p.add_argument("--json", action="store_true", help="print the summary as one JSON object")
+    p.add_argument("--horizon", type=parse_horizon, metavar="N", help="MPC prediction horizon N (2 … 30; default 5)")
+    add_mpc_options(p)
     p.set_defaults(func=run)
 
 

@@ -40,6 +40,8 @@ from pathlib import Path
 
 import numpy as np
 
+from dlc.commands import add_mpc_options
+
 #: test name -> (stick mode, stick position, hold time [s] or None = to the end)
 STEP_TESTS = {
     "delta_aft": ("delta", 1.0, None),
@@ -408,6 +410,7 @@ def register(subparsers) -> None:
                         "or 'none' (default: lq for an MPC law, none otherwise)")
     p.add_argument("--horizon", type=parse_horizon, metavar="N",
                    help=f"MPC prediction horizon N ({HORIZON_MIN} … {HORIZON_MAX}; default the law's, 5)")
+    add_mpc_options(p)
     p.add_argument("--horizons", type=parse_horizons, metavar="N,N,...",
                    help="MPC horizon study instead of the step tests (thesis §4.2.4), e.g. 2,5,8: per N the step "
                         "metrics, elevator travel, peak |dtheta| and the in-loop solve time vs N = 5 (added if "
