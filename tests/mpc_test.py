@@ -114,7 +114,7 @@ def test_forced_failures_fall_back_to_the_plan_then_lq_and_limits_hold():
     u0 = np.array([CANARD0, ELEV0])
     u = u0.copy()
     law.reset(_meas(0.0, x, u))
-    du_max = math.radians(cfg.rate_dps) * cfg.dt_s
+    du_max = math.radians(cfg.limits.rate_dps) * cfg.dt_s
     sources = []
     prev = u.copy()
     for k in range(60):
@@ -124,8 +124,8 @@ def test_forced_failures_fall_back_to_the_plan_then_lq_and_limits_hold():
         u = np.array([c.canard_rad, c.elevator_rad])
         assert np.all(np.isfinite(u))
         assert np.all(np.abs(u - prev) <= du_max + 1e-12)
-        assert cfg.lower_rad[0] - 1e-12 <= u[0] <= cfg.upper_rad[0] + 1e-12
-        assert cfg.lower_rad[1] - 1e-12 <= u[1] <= cfg.upper_rad[1] + 1e-12
+        assert cfg.limits.lower_rad[0] - 1e-12 <= u[0] <= cfg.limits.upper_rad[0] + 1e-12
+        assert cfg.limits.lower_rad[1] - 1e-12 <= u[1] <= cfg.limits.upper_rad[1] + 1e-12
         sources.append(law.source)
         prev = u
         x = d.A @ x + d.B @ (u - u0)
@@ -146,8 +146,8 @@ def test_commands_stay_within_limits_for_wild_stick_and_solver_osqp():
         sticks = rng.choice([-1.0, 7.0 / 6.0, 0.0, float("nan"), 5.0], size=90)
         _g, _t, u = _fly(law, 90, lambda k: sticks[k])
         du = np.abs(np.diff(u, axis=0))
-        assert np.all(du <= math.radians(cfg.rate_dps) * cfg.dt_s + 1e-12)
-        assert np.all(u >= cfg.lower_rad - 1e-12) and np.all(u <= cfg.upper_rad + 1e-12)
+        assert np.all(du <= math.radians(cfg.limits.rate_dps) * cfg.dt_s + 1e-12)
+        assert np.all(u >= cfg.limits.lower_rad - 1e-12) and np.all(u <= cfg.limits.upper_rad + 1e-12)
         assert law.stick.invalid_count > 0 and law.stick.clipped_count > 0
 
 
@@ -341,7 +341,7 @@ def test_qp_amplitude_limits_are_the_travel_about_the_engage_positions(solver):
     u = u0.copy()
     law.reset(_meas(0.0, x[:3], u))
     assert np.allclose(law.u0, u0)
-    lo, hi = cfg.lower_rad - u0, cfg.upper_rad - u0
+    lo, hi = cfg.limits.lower_rad - u0, cfg.limits.upper_rad - u0
     peak = -np.inf
     for k in range(90):
         stick = 1.0 if k >= 5 else 0.0

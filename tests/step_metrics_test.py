@@ -6,7 +6,7 @@ import numpy as np
 import pytest
 
 from dlc.analysis.step_metrics import saturation_time, step_metrics, with_saturation
-from dlc.laws.lq import SurfaceLimits
+from dlc.laws.base import SurfaceLimits
 
 
 def first_order(T=1.5, t_step=2.0, amp=3.0, dt=0.001, t_end=30.0):

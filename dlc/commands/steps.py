@@ -152,7 +152,7 @@ def run_step(law: str, test: str, *, law_args=None, duration_s: float = DURATION
     """
     from dlc.analysis.step_metrics import step_metrics, with_saturation
     from dlc.laws.base import PilotInput
-    from dlc.laws.lq import SurfaceLimits
+    from dlc.laws.base import SurfaceLimits
     from dlc.laws.registry import get_law
     from dlc.sim import InitialConditions, Simulator
 

@@ -14,6 +14,8 @@ import math
 from dataclasses import dataclass, field
 from typing import Protocol, runtime_checkable
 
+import numpy as np
+
 
 @dataclass(frozen=True, slots=True)
 class Measurement:
@@ -192,3 +194,51 @@ def ground_alpha_rad(meas: Measurement) -> float:
     if not (math.isfinite(u_b) and math.isfinite(w_b)) or u_b <= 0.0:
         return math.nan
     return math.atan2(w_b, u_b)
+
+
+@dataclass(frozen=True)
+class SurfaceLimits:
+    """Position and rate limits of the symmetric canard and elevator
+    (thesis §2.2; ``docs/interface.md``).
+
+    Attributes
+    ----------
+    canard_min_deg, canard_max_deg : canard travel [deg], TED positive (−50 … +25)
+    elevator_min_deg, elevator_max_deg : elevator travel [deg] (±28.72)
+    rate_dps : rate limit of both surfaces [deg/s] (56)
+    """
+
+    canard_min_deg: float = -50.0
+    canard_max_deg: float = 25.0
+    elevator_min_deg: float = -28.72
+    elevator_max_deg: float = 28.72
+    rate_dps: float = 56.0
+
+    def __post_init__(self):
+        for name in ("canard_min_deg", "canard_max_deg", "elevator_min_deg", "elevator_max_deg", "rate_dps"):
+            v = getattr(self, name)
+            if not (isinstance(v, (int, float)) and math.isfinite(v)):
+                raise ValueError(f"{name} must be a finite number [deg or deg/s], got {v!r}")
+        if not self.canard_min_deg < self.canard_max_deg:
+            raise ValueError(f"canard_min_deg ({self.canard_min_deg}) must be < canard_max_deg ({self.canard_max_deg})")
+        if not self.elevator_min_deg < self.elevator_max_deg:
+            raise ValueError(
+                f"elevator_min_deg ({self.elevator_min_deg}) must be < elevator_max_deg ({self.elevator_max_deg})"
+            )
+        if not 0.0 < self.rate_dps <= 1000.0:
+            raise ValueError(f"rate_dps must be in (0, 1000] deg/s, got {self.rate_dps}")
+
+    @property
+    def lower_rad(self) -> np.ndarray:
+        """[canard, elevator] lower position limits [rad]."""
+        return np.radians([self.canard_min_deg, self.elevator_min_deg])
+
+    @property
+    def upper_rad(self) -> np.ndarray:
+        """[canard, elevator] upper position limits [rad]."""
+        return np.radians([self.canard_max_deg, self.elevator_max_deg])
+
+    @property
+    def rate_radps(self) -> float:
+        """Rate limit [rad/s]."""
+        return math.radians(self.rate_dps)

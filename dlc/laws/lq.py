@@ -35,7 +35,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from dlc.laws.base import Commands, Measurement, PilotInput, check_rate_hz, ground_alpha_rad
+from dlc.laws.base import Commands, Measurement, PilotInput, SurfaceLimits, check_rate_hz, ground_alpha_rad
 from dlc.laws.trim_alpha import DEFAULT_WINDOW, MovingAverage
 from dlc.linear_model import LinearModel, pitch_model
 from dlc.pilot.stick import StickConfig, StickMapper
@@ -44,55 +44,6 @@ from dlc.pilot.stick import StickConfig, StickMapper
 STATES = ("alpha_rad", "q_radps", "theta_rad")
 #: input names of the design model
 INPUTS = ("canard_rad", "elevator_rad")
-#: the loop's base rate [Hz]
-
-
-@dataclass(frozen=True)
-class SurfaceLimits:
-    """Position and rate limits of the symmetric canard and elevator
-    (thesis §2.2; ``docs/interface.md``).
-
-    Attributes
-    ----------
-    canard_min_deg, canard_max_deg : canard travel [deg], TED positive (−50 … +25)
-    elevator_min_deg, elevator_max_deg : elevator travel [deg] (±28.72)
-    rate_dps : rate limit of both surfaces [deg/s] (56)
-    """
-
-    canard_min_deg: float = -50.0
-    canard_max_deg: float = 25.0
-    elevator_min_deg: float = -28.72
-    elevator_max_deg: float = 28.72
-    rate_dps: float = 56.0
-
-    def __post_init__(self):
-        for name in ("canard_min_deg", "canard_max_deg", "elevator_min_deg", "elevator_max_deg", "rate_dps"):
-            v = getattr(self, name)
-            if not (isinstance(v, (int, float)) and math.isfinite(v)):
-                raise ValueError(f"{name} must be a finite number [deg or deg/s], got {v!r}")
-        if not self.canard_min_deg < self.canard_max_deg:
-            raise ValueError(f"canard_min_deg ({self.canard_min_deg}) must be < canard_max_deg ({self.canard_max_deg})")
-        if not self.elevator_min_deg < self.elevator_max_deg:
-            raise ValueError(
-                f"elevator_min_deg ({self.elevator_min_deg}) must be < elevator_max_deg ({self.elevator_max_deg})"
-            )
-        if not 0.0 < self.rate_dps <= 1000.0:
-            raise ValueError(f"rate_dps must be in (0, 1000] deg/s, got {self.rate_dps}")
-
-    @property
-    def lower_rad(self) -> np.ndarray:
-        """[canard, elevator] lower position limits [rad]."""
-        return np.radians([self.canard_min_deg, self.elevator_min_deg])
-
-    @property
-    def upper_rad(self) -> np.ndarray:
-        """[canard, elevator] upper position limits [rad]."""
-        return np.radians([self.canard_max_deg, self.elevator_max_deg])
-
-    @property
-    def rate_radps(self) -> float:
-        """Rate limit [rad/s]."""
-        return math.radians(self.rate_dps)
 
 
 @dataclass(frozen=True)

@@ -71,7 +71,7 @@ from dataclasses import dataclass, field
 import numpy as np
 import scipy.linalg
 
-from dlc.laws.base import Commands, Measurement, PilotInput, check_number, check_rate_hz, ground_alpha_rad
+from dlc.laws.base import Commands, Measurement, PilotInput, SurfaceLimits, check_number, check_rate_hz, ground_alpha_rad
 from dlc.laws.fastmpc.problem import M_THETA_GAMMA, build_problem
 from dlc.laws.fastmpc.solver import STATUS_MAX_ITER, STATUS_NAMES, FastMPCSolver
 from dlc.laws.trim_alpha import DEFAULT_WINDOW, MovingAverage
@@ -153,9 +153,8 @@ class MPCConfig:
         120 Hz; the filter runs at the law's rate, so the default 500 at 30 Hz
         is the same 16.66 s)
     stick : pilot stick mapping (delta / set-point)
-    canard_min_deg, canard_max_deg, elevator_min_deg, elevator_max_deg : surface
-        travel [deg] (−50 … 25, ±28.72)
-    rate_dps : surface rate limit [deg/s] (56); Δu = rate × Ts
+    limits : surface travel and rate limit (:class:`dlc.laws.base.SurfaceLimits`:
+        canard −50 … 25°, elevator ±28.72°, 56 °/s); Δu = rate × Ts
     """
 
     horizon: int = 5
@@ -185,11 +184,7 @@ class MPCConfig:
     solver: str = "fast"
     trim_alpha_window: int = DEFAULT_WINDOW // 4  # 2000 samples at 120 Hz = 500 at 30 Hz (16.66 s)
     stick: StickConfig = field(default_factory=StickConfig)
-    canard_min_deg: float = -50.0
-    canard_max_deg: float = 25.0
-    elevator_min_deg: float = -28.72
-    elevator_max_deg: float = 28.72
-    rate_dps: float = 56.0
+    limits: SurfaceLimits = field(default_factory=SurfaceLimits)
 
     def __post_init__(self):
         N = self.horizon
@@ -231,29 +226,13 @@ class MPCConfig:
             raise ValueError(f"trim_alpha_window must be an integer in [1, 1e7] samples, got {w!r}")
         if not isinstance(self.stick, StickConfig):
             raise ValueError(f"stick must be a StickConfig, got {type(self.stick).__name__}")
-        for name in ("canard_min_deg", "canard_max_deg", "elevator_min_deg", "elevator_max_deg"):
-            _finite(name, getattr(self, name), -90.0, 90.0)
-        if not self.canard_min_deg < self.canard_max_deg:
-            raise ValueError("canard_min_deg must be < canard_max_deg")
-        if not self.elevator_min_deg < self.elevator_max_deg:
-            raise ValueError("elevator_min_deg must be < elevator_max_deg")
-        _finite("rate_dps", self.rate_dps, 0.0, 1000.0, lo_open=True)
+        if not isinstance(self.limits, SurfaceLimits):
+            raise ValueError(f"limits must be a SurfaceLimits, got {type(self.limits).__name__}")
 
     @property
     def dt_s(self) -> float:
         return 1.0 / float(self.rate_hz)
 
-    @property
-    def lower_rad(self) -> np.ndarray:
-        return np.radians([self.canard_min_deg, self.elevator_min_deg])
-
-    @property
-    def upper_rad(self) -> np.ndarray:
-        return np.radians([self.canard_max_deg, self.elevator_max_deg])
-
-    @property
-    def rate_radps(self) -> float:
-        return math.radians(self.rate_dps)
 
 
 @dataclass(frozen=True)
@@ -331,7 +310,7 @@ def design_mpc(model: LinearModel, config: MPCConfig | None = None) -> MPCDesign
     A, B = dm.A, dm.B
     nx, m = A.shape[0], 2
     pb = build_problem(A, B, np.diag([cfg.q_theta, cfg.q_gamma]), np.diag([cfg.r_canard, cfg.r_elevator]),
-                       int(cfg.horizon), dt, cfg.lower_rad, cfg.upper_rad, np.full(2, cfg.rate_radps), M=M,
+                       int(cfg.horizon), dt, cfg.limits.lower_rad, cfg.limits.upper_rad, np.full(2, cfg.limits.rate_radps), M=M,
                        reg=cfg.reg)
     # Kalman filter on the disturbance-augmented model (4.17), DARE (3.21) with Nn = 0;
     # with measure_gamma one more state d_γ (constant) and one more output
@@ -479,7 +458,7 @@ class MPCLaw:
         self.gamma0_rad = float(meas.gamma_rad)
         self.gamma_ref_rad = float(meas.gamma_rad)
         cfg = self.config
-        self.u0 = np.clip(np.array([meas.canard_rad, meas.elevator_rad], dtype=float), cfg.lower_rad, cfg.upper_rad)
+        self.u0 = np.clip(np.array([meas.canard_rad, meas.elevator_rad], dtype=float), cfg.limits.lower_rad, cfg.limits.upper_rad)
         x = np.zeros(self.nx)
         x[1] = meas.q_radps  # Δα = Δθ = 0, surfaces at u0 (Δδ = 0)
         A = self.design.discrete.A
@@ -495,7 +474,7 @@ class MPCLaw:
 
     def _limits_dev(self):
         cfg = self.config
-        return cfg.lower_rad - self.u0, cfg.upper_rad - self.u0
+        return cfg.limits.lower_rad - self.u0, cfg.limits.upper_rad - self.u0
 
     def update(self, meas: Measurement, pilot: PilotInput) -> Commands:
         """One sample: filter, target, solve, fallback, limits."""
@@ -585,7 +564,7 @@ class MPCLaw:
         else:
             self._lq_engaged = False
         # the applied command always meets the rate (vs last applied) and position limits
-        du = self.config.rate_radps * self.dt_s
+        du = self.config.limits.rate_radps * self.dt_s
         u = np.clip(u_new, u_prev - du, u_prev + du)
         u = np.clip(u, lo, hi)
         self.u_dev = u
