@@ -27,7 +27,7 @@ import numpy as np
 import osqp
 import scipy.sparse as sp
 
-from dlc.laws.fastmpc.problem import MPCProblem, dense_H
+from dlc.laws.fastmpc.problem import MPCProblem, PlanAccess, dense_H
 from dlc.laws.fastmpc.solver import STATUS_CONVERGED, STATUS_MAX_ITER, STATUS_NONFINITE, STATUS_NO_STEP
 
 
@@ -60,7 +60,7 @@ class OSQPSettings:
 EXACT_SETTINGS = OSQPSettings(eps_abs=1e-10, eps_rel=1e-10, polishing=True, max_iter=100000)
 
 
-class OSQPBackend:
+class OSQPBackend(PlanAccess):
     """OSQP solving the MPC QP; same call interface as :class:`FastMPCSolver`.
 
     Parameters
@@ -187,13 +187,3 @@ class OSQPBackend:
                      "primal_residual": float(res.info.prim_res), "osqp_status": res.info.status,
                      "polished": int(res.info.status_polish)}
         return status
-
-    @property
-    def u0(self) -> np.ndarray:
-        return self.Z[0, :self.problem.m].copy()
-
-    def plan_u(self) -> np.ndarray:
-        return self.Z[:, :self.problem.m].copy()
-
-    def z_vector(self) -> np.ndarray:
-        return self.Z.ravel().copy()

@@ -277,3 +277,21 @@ def dense_P_h(pb: MPCProblem, x0_t: np.ndarray):
             P[r:r + nc, (j - 1) * w + m:(j - 1) * w + m + n] = pb.Fx
     h[:nc] -= pb.Fx @ x0_t
     return P, h
+
+
+class PlanAccess:
+    """Read access to a solver's current plan ``self.Z`` (N rows of [u_j, x_{j+1}],
+    eq. 3.24) for the solvers of the same problem (Fast MPC and OSQP)."""
+
+    @property
+    def u0(self) -> np.ndarray:
+        """First move of the current plan (copy)."""
+        return self.Z[0, :self.problem.m].copy()
+
+    def plan_u(self) -> np.ndarray:
+        """All planned moves (N, m) (copy)."""
+        return self.Z[:, :self.problem.m].copy()
+
+    def z_vector(self) -> np.ndarray:
+        """z of (3.24) (augmented states) as one vector (copy)."""
+        return self.Z.ravel().copy()

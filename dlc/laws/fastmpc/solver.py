@@ -47,7 +47,7 @@ import math
 import numpy as np
 from numba import njit
 
-from dlc.laws.fastmpc.problem import MPCProblem
+from dlc.laws.fastmpc.problem import MPCProblem, PlanAccess
 
 STATUS_CONVERGED = 0
 STATUS_MAX_ITER = 1
@@ -655,7 +655,7 @@ def _check_limits(u_min, u_max, m):
     return lo, hi
 
 
-class FastMPCSolver:
+class FastMPCSolver(PlanAccess):
     """The Fast MPC solver for one :class:`MPCProblem` (workspaces allocated once).
 
     Parameters
@@ -765,19 +765,6 @@ class FastMPCSolver:
         """``iterations``, ``status``, ``residual``, ``primal_residual`` of the last solve."""
         it, st, res, rpn = self._out
         return {"iterations": it, "status": st, "residual": res, "primal_residual": rpn}
-
-    @property
-    def u0(self) -> np.ndarray:
-        """First move of the current plan (copy)."""
-        return self.Z[0, :self.problem.m].copy()
-
-    def plan_u(self) -> np.ndarray:
-        """All planned moves (N, m) (copy)."""
-        return self.Z[:, :self.problem.m].copy()
-
-    def z_vector(self) -> np.ndarray:
-        """z of (3.24) (augmented states) as one vector (copy)."""
-        return self.Z.ravel().copy()
 
     def set_plan(self, z, nu) -> None:
         """Set the iterate (z, ν) (vectors); the next solve warm-starts from it."""
