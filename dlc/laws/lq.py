@@ -36,7 +36,7 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from dlc.laws.base import Commands, Measurement, PilotInput, SurfaceLimits, check_rate_hz, ground_alpha_rad
-from dlc.laws.trim_alpha import DEFAULT_WINDOW, MovingAverage
+from dlc.laws.trim_alpha import DEFAULT_WINDOW, MovingAverage, check_window
 from dlc.linear_model import LinearModel, pitch_model
 from dlc.pilot.stick import StickConfig, StickMapper
 
@@ -150,9 +150,7 @@ class LQConfig:
         if not (isinstance(h, (int, float)) and 0.0 <= h <= 30.0):
             raise ValueError(f"gust_canard_headroom_deg must be in [0, 30] deg, got {h!r}")
         check_rate_hz(self.rate_hz)
-        w = self.trim_alpha_window
-        if isinstance(w, bool) or not isinstance(w, (int, np.integer)) or not 1 <= w <= 10**7:
-            raise ValueError(f"trim_alpha_window must be an integer in [1, 1e7] samples, got {w!r}")
+        check_window(self.trim_alpha_window)
         if not isinstance(self.stick, StickConfig):
             raise ValueError(f"stick must be a StickConfig, got {type(self.stick).__name__}")
         if not isinstance(self.limits, SurfaceLimits):

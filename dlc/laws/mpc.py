@@ -74,7 +74,7 @@ import scipy.linalg
 from dlc.laws.base import Commands, Measurement, PilotInput, SurfaceLimits, check_number, check_rate_hz, ground_alpha_rad
 from dlc.laws.fastmpc.problem import M_THETA_GAMMA, build_problem
 from dlc.laws.fastmpc.solver import STATUS_MAX_ITER, STATUS_NAMES, FastMPCSolver
-from dlc.laws.trim_alpha import DEFAULT_WINDOW, MovingAverage
+from dlc.laws.trim_alpha import DEFAULT_WINDOW, MovingAverage, check_window
 from dlc.linear_model import LinearModel, pitch_model
 from dlc.pilot.stick import StickConfig, StickMapper
 
@@ -221,9 +221,7 @@ class MPCConfig:
         _finite("target_q_weight", self.target_q_weight, 0.0, 1e4)
         if self.solver not in SOLVERS:
             raise ValueError(f"solver must be one of {SOLVERS}, got {self.solver!r}")
-        w = self.trim_alpha_window
-        if isinstance(w, bool) or not isinstance(w, (int, np.integer)) or not 1 <= w <= 10**7:
-            raise ValueError(f"trim_alpha_window must be an integer in [1, 1e7] samples, got {w!r}")
+        check_window(self.trim_alpha_window)
         if not isinstance(self.stick, StickConfig):
             raise ValueError(f"stick must be a StickConfig, got {type(self.stick).__name__}")
         if not isinstance(self.limits, SurfaceLimits):

@@ -21,6 +21,13 @@ import numpy as np
 DEFAULT_WINDOW = 2000
 
 
+def check_window(window, name: str = "trim_alpha_window") -> None:
+    """Raise ValueError naming ``name`` unless ``window`` is an integer number of
+    samples in [1, 1e7] (bools refused)."""
+    if isinstance(window, bool) or not isinstance(window, (int, np.integer)) or not 1 <= window <= 10**7:
+        raise ValueError(f"{name} must be an integer in [1, 1e7] samples, got {window!r}")
+
+
 class MovingAverage:
     """Moving average over the last ``window`` samples, O(1) per update.
 
@@ -45,8 +52,7 @@ class MovingAverage:
     """
 
     def __init__(self, window: int = DEFAULT_WINDOW):
-        if isinstance(window, bool) or not isinstance(window, (int, np.integer)) or window < 1:
-            raise ValueError(f"window must be an integer >= 1 (samples), got {window!r}")
+        check_window(window, "window")
         self.window = int(window)
         self._buf = np.zeros(self.window)
         self._sum = 0.0
