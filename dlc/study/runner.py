@@ -164,12 +164,7 @@ def _fly(sc: Scenario, law: str, seed: int, with_trace: bool) -> dict:
         heading_deg=sc.runway.heading_deg % 360.0, gear_down=sc.initial.gear_down, mass_case=sc.initial.mass_case,
         runway_elevation_m=sc.runway.elevation_m,
     )
-    try:
-        factory = get_law(law)
-    except ValueError:
-        if law != "conventional":
-            raise
-        factory = _xml_law_only  # no Python law module offers "conventional" yet: the XML law flies alone
+    factory = get_law(law)
     sim = Simulator()
     trim = sim.trim(ic)
     laws = factory(sim, trim, None)
@@ -200,18 +195,6 @@ def _fly(sc: Scenario, law: str, seed: int, with_trace: bool) -> dict:
     if with_trace:
         out["_trace"] = _trace(rec)
     return out
-
-
-def _xml_law_only(sim, trim, args):
-    """Fallback "conventional" while no law module registers it: the JSBSim XML
-    law flies pitch; the same auto-throttle and lateral law as the DLC laws fly
-    speed and roll (without them: the XML lateral law and the trim throttle)."""
-    try:
-        from dlc.laws.autothrottle import AutoThrottle
-        from dlc.laws.lateral import LateralLaw
-    except ImportError:
-        return []
-    return [AutoThrottle(), LateralLaw()]
 
 
 def _relative_time(rec, t0: float):
