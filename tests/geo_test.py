@@ -25,6 +25,31 @@ def _metres(lat1, lon1, lat2, lon2) -> float:
     return GEOD.inv(lon1, lat1, lon2, lat2)[2]
 
 
+def test_the_default_runway_is_essp_09_of_flightgears_airport_database():
+    """DEFAULT_AIRFIELD against ESSP's lines of FlightGear's apt.dat (tests/fixtures/essp_apt_dat.txt,
+    copied from fgdata 2020.3.16): threshold 09, true heading and length = pyproj's geodesic from
+    threshold 09 to threshold 27, width, elevation = the airport's (feet)."""
+    from pathlib import Path
+
+    lines = (Path(__file__).parent / "fixtures" / "essp_apt_dat.txt").read_text().splitlines()
+    airport = next(ln.split() for ln in lines if ln.startswith("1 "))
+    assert airport[4] == DEFAULT_AIRFIELD.airport
+    runway = next(ln.split() for ln in lines if ln.startswith("100 ") and ln.split()[8] == DEFAULT_AIRFIELD.runway_id)
+    width_m, lat1, lon1, displaced1 = float(runway[1]), float(runway[9]), float(runway[10]), float(runway[11])
+    lat2, lon2 = float(runway[18]), float(runway[19])
+    assert displaced1 == 0.0  # the landing threshold is the runway end
+    az, _, length_m = GEOD.inv(lon1, lat1, lon2, lat2)
+    assert _metres(lat1, lon1, DEFAULT_AIRFIELD.latitude_deg, DEFAULT_AIRFIELD.longitude_deg) < 0.1
+    assert DEFAULT_AIRFIELD.heading_deg == pytest.approx(az % 360.0, abs=0.001)
+    assert DEFAULT_AIRFIELD.length_m == pytest.approx(length_m, abs=0.1)
+    assert DEFAULT_AIRFIELD.width_m == pytest.approx(width_m, abs=0.01)
+    assert DEFAULT_AIRFIELD.elevation_m == pytest.approx(float(airport[1]) * 0.3048, abs=0.01)
+    # and the study's default [runway] is that airfield
+    rw = RunwaySection()
+    assert (rw.latitude_deg, rw.longitude_deg, rw.heading_deg) == (
+        DEFAULT_AIRFIELD.latitude_deg, DEFAULT_AIRFIELD.longitude_deg, DEFAULT_AIRFIELD.heading_deg)
+
+
 @pytest.mark.parametrize("heading_deg", [DEFAULT_AIRFIELD.heading_deg, 0.0, 225.0, 333.0])
 @pytest.mark.parametrize("d_m", [0.0, 300.0, 1000.0, 2200.0])
 def test_a_centre_line_point_lies_d_along_the_true_heading_within_a_metre(heading_deg, d_m):

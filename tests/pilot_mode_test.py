@@ -14,6 +14,7 @@ import numpy as np
 import pytest
 
 from dlc.pilot.inputs import InceptorState, InputConfig, ScriptedInput, load_input_config, shape
+from dlc.study.runway import DEFAULT_AIRFIELD
 
 
 def test_dead_band_and_expo_keep_full_deflection_full():
@@ -69,7 +70,7 @@ def _short_landing():
     from dlc.study.scenario import load_scenario
 
     sc = load_scenario("landing_essp09")
-    return sc.replace(initial=dataclasses.replace(sc.initial, altitude_m=9.8 + 104.8), duration_s=40.0,
+    return sc.replace(initial=dataclasses.replace(sc.initial, altitude_m=DEFAULT_AIRFIELD.elevation_m + 104.8), duration_s=40.0,
                       turbulence=dataclasses.replace(sc.turbulence, level="none"))
 
 

@@ -75,15 +75,18 @@ class Airfield:
     source: str
 
 
-#: Norrköping/Kungsängen (ESSP) runway 09 — APPROXIMATE, see docs/flightgear.md: the threshold
-#: is the AIP's aerodrome reference point (58°35'10"N 016°14'47"E) moved back 850 m along the
-#: runway (the AIP gives the ARP as 090.9° GEO, 850 m from THR 09); elevation = aerodrome
-#: elevation 32 ft; check AIP SVERIGE AD 2 ESSP 2.12 for the surveyed threshold.
+#: Norrköping/Kungsängen (ESSP) runway 09, from FlightGear's airport database (fgdata 2020.3.16,
+#: ``Airports/apt.dat.gz``, X-Plane apt.dat 1000, GPL; docs/flightgear.md): threshold 09 of the
+#: runway line ``100`` (58.58611400 N, 016.23169200 E, no displaced threshold), true heading = the
+#: WGS-84 geodesic azimuth from threshold 09 to threshold 27 (58.58581400 N, 016.26955800 E),
+#: length = that geodesic distance, width 45.11 m, elevation = the airport's 32 ft (line ``1``;
+#: apt.dat gives no threshold elevation).
 DEFAULT_AIRFIELD = Airfield(
-    airport="ESSP", runway_id="09", latitude_deg=58.58623, longitude_deg=16.23178, elevation_m=9.8,
-    heading_deg=90.9, length_m=2200.0, width_m=45.0,
-    source="AIP SVERIGE AD 2 ESSP 2.2 (18 AUG 2016): ARP 583510N 0161447E, 090.9° GEO 850 m from THR 09, "
-           "elevation 32 ft; threshold derived from it (approximate)",
+    airport="ESSP", runway_id="09", latitude_deg=58.586114, longitude_deg=16.231692, elevation_m=32 * 0.3048,
+    heading_deg=90.853, length_m=2202.7, width_m=45.11,
+    source="FlightGear fgdata 2020.3.16 Airports/apt.dat.gz (X-Plane apt.dat 1000, data cycle 2013.10, GPL): "
+           "ESSP runway 09/27 thresholds 58.58611400 016.23169200 / 58.58581400 016.26955800, width 45.11 m, "
+           "airport elevation 32 ft; heading and length the WGS-84 geodesic between the thresholds",
 )
 
 
