@@ -151,6 +151,33 @@ def test_the_piloted_row_sits_in_the_study_summary_beside_the_models(tmp_path):
     assert read_piloted_rows(folder, sc.replace(duration_s=41.0)) == []
 
 
+def test_the_dlc_study_command_shows_a_piloted_landing_of_the_same_scenario_file(tmp_path, capsys):
+    """The command path: a scripted person flies the scenario file and the row is appended where
+    ``dlc pilot`` puts it; ``dlc study FILE --json`` (the pilot model) then has ``lq-piloted`` beside
+    ``lq`` in its JSON and summary.md, with the piloted touchdown."""
+    import json
+
+    from dlc.cli import main
+    from dlc.experiments.piloted import append_row, fly_piloted
+    from dlc.study.scenario import load_scenario
+
+    f = tmp_path / "short.toml"
+    f.write_text('[scenario]\nkind = "landing"\nduration_s = 40.0\nlaws = ["lq"]\nseeds = [1]\n'
+                 f'[initial]\naltitude_m = {DEFAULT_AIRFIELD.elevation_m + 104.8}\n[turbulence]\nlevel = "none"\n')
+    sc = load_scenario(str(f))
+    row = fly_piloted(sc, "lq", ScriptedInput([(3.0, {"pitch": 0.1}), (4.0, {"pitch": 0.0})]))
+    assert row["status"] == "ok", row["reason"]
+    append_row(tmp_path / "o", sc, row)
+    capsys.readouterr()
+    assert main(["study", str(f), "--workers", "0", "--no-progress", "--no-plots", "--out", str(tmp_path / "o"),
+                 "--json"]) == 0
+    summary = json.loads(capsys.readouterr().out)
+    assert summary["lq"]["n"] == 1 and summary["lq-piloted"]["n"] == 1
+    md = (tmp_path / "o" / sc.name / "summary.md").read_text()
+    line = next(ln for ln in md.splitlines() if ln.startswith("| lq-piloted |"))
+    assert f"{row['touchdown_along_m']:.1f}" in line
+
+
 def test_dlc_study_watches_only_one_run(tmp_path, capsys):
     from dlc.cli import main
 
