@@ -2,16 +2,19 @@
 
 Streams the scripted approach (``python -m dlc fly --law LAW --flightgear --realtime F``, the
 README's command) to a running FlightGear, reads FlightGear's property tree through its HTTP
-server while the flight runs (``/position``, ``/orientation``, ``/surface-positions``, ``/gear``),
-and compares each sample with the flight's own record (``approach.csv``):
+server while the flight runs (``/position``, ``/orientation``, ``/surface-positions``: one
+request per group), and compares each sample with the flight's own record (``approach.csv``):
 
 * before the flight: where FlightGear itself put the aircraft for ``--airport=ESSP --runway=09``
   (its airport database) against :data:`dlc.study.runway.DEFAULT_AIRFIELD` (distance, heading);
-* during it: FlightGear's latitude/longitude/altitude against the record's position (the record row
-  nearest to FlightGear's position: horizontal distance, altitude difference), its pitch, roll and
-  heading against θ, φ, ψ of that row, its elevator against the mean elevon / travel, and the time
-  of that row against the wall clock (real-time pacing: slope 1/F, spread = latency jitter);
-* FlightGear's own screenshots (``/screenshot?type=png`` of its HTTP server) during the flight.
+* during it: FlightGear's latitude/longitude/altitude against the record (the row nearest to
+  FlightGear's position: horizontal distance, altitude difference); the wall clock of those
+  samples against the rows' times (a straight-line fit: slope 1/F for real-time pacing, the
+  spread of the residuals bounded by the longest request, since FlightGear answers between its
+  frames); its pitch, roll, heading and elevator against θ, φ, ψ and the mean elevon / travel
+  at the record time the fit gives for their own request;
+* screenshots in FlightGear's chase view (``--view``): FlightGear's own (``/screenshot`` of its
+  HTTP server), or the X display's (``xwd``) when FlightGear does not answer in time.
 
 Usage (from the worktree root; FlightGear 2020.3 or later)::
 
@@ -25,7 +28,8 @@ Usage (from the worktree root; FlightGear 2020.3 or later)::
 when no session bus is running, e.g. under Xvfb), and stops it at the end. It needs a display
 (``DISPLAY``; ``Xvfb :57 -screen 0 800x600x24 &`` and ``DISPLAY=:57`` for a headless machine).
 Exit status 0 when every comparison is within its bound, 1 otherwise, 2 when FlightGear is not
-reachable. Results and the record go to ``--out`` (``check.json``, ``fg_samples.csv``, PNGs).
+reachable. Results and the record go to ``--out`` (``check.json``, ``comparison.csv``, ``fg_samples.csv``,
+PNGs). What was checked with FlightGear 2020.3.16: ``docs/flightgear.md``.
 """
 
 from __future__ import annotations
