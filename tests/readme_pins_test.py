@@ -13,6 +13,7 @@ from __future__ import annotations
 
 import json
 import math
+import os
 import re
 from pathlib import Path
 
@@ -25,6 +26,16 @@ README = (Path(__file__).resolve().parent.parent / "README.md").read_text()
 def pin(value: float, printed: str, readme_context: str | None = None) -> None:
     """``value`` rounds to ``printed`` and ``printed`` (in ``readme_context`` if given) is in the README."""
     ctx = readme_context if readme_context is not None else printed
+    report = os.environ.get("DLC_PIN_REPORT")
+    if report:  # re-measuring after a change: list every mismatch in one run instead of stopping at the first
+        p = printed.replace("−", "-").lstrip("+±")
+        d = len(p.split(".")[1]) if "." in p else 0
+        ok = ctx in README and math.isfinite(value) and abs(value - float(p)) <= 0.5 * 10.0 ** -d + 1e-12
+        if not ok:
+            with open(report, "a") as f:
+                f.write(f"{os.environ.get('PYTEST_CURRENT_TEST', '?').split(' ')[0]}\t{printed!r}\t{ctx!r}\t"
+                        f"in_readme={ctx in README}\tmeasured={value!r}\n")
+        return
     assert ctx in README, f"README no longer contains {ctx!r}: update the pin and the README together"
     p = printed.replace("−", "-").lstrip("+±")
     decimals = len(p.split(".")[1]) if "." in p else 0
