@@ -14,6 +14,7 @@ row holds) is in ``docs/structure.md`` ("The loop").
 
 from __future__ import annotations
 
+import dataclasses
 import math
 import os
 import tempfile
@@ -432,12 +433,32 @@ class Simulator:
         obs = [law.observe for law in laws if callable(getattr(law, "observe", None))]
         hist = max([float(getattr(law, "engage_history_s", 0.0)) for law in laws] + [0.0])
         n = int(round(hist * BASE_RATE_HZ)) if obs else 0
-        meas = sensors(truth)
-        for _ in range(n):
+        vs = truth.vertical_speed_mps
+        if n == 0 or vs == 0.0 or not math.isfinite(vs):
+            meas = sensors(truth)
+            for _ in range(n):
+                for f in obs:
+                    f(meas)
+                meas = sensors(truth)
+            return meas
+        # steady flight at the trim: the heights move with the vertical speed (the barometric
+        # altitude the laws' vertical channel reads must agree with the INS vertical speed); a
+        # dlc.sensors.Sensors restarts on the first of these states (its lags settle there; the
+        # same seeded streams as its reset on the trimmed state)
+        h0, agl0 = truth.altitude_m, truth.altitude_agl_m
+
+        def at(k: int) -> Measurement:
+            dh = vs * (k - n) / BASE_RATE_HZ
+            return dataclasses.replace(truth, altitude_m=h0 + dh, altitude_agl_m=agl0 + dh)
+
+        obj = self._sensor_obj
+        if obj is not None and callable(getattr(obj, "reset", None)):
+            obj.reset(at(0))
+        for k in range(n):
+            meas = sensors(at(k))
             for f in obs:
                 f(meas)
-            meas = sensors(truth)
-        return meas
+        return sensors(truth)
 
     def set_pilot(self, pilot, use_throttle: bool = False) -> None:
         """Set the pilot: a :class:`PilotInput` or ``callable(meas) -> PilotInput``.

@@ -35,7 +35,8 @@ from dataclasses import dataclass
 import numpy as np
 
 from dlc.laws.base import Measurement, SurfaceLimits
-from dlc.laws.estimation import EngageReference, InertialEstimator, ValidityGuard, WindAlphaEstimator
+from dlc.laws.estimation import (G0_MPS2, BaroInertialFilter, EngageReference, InertialEstimator, ValidityGuard,
+                                 WindAlphaEstimator)
 from dlc.laws.trim_alpha import MovingAverage
 from dlc.pilot.stick import StickConfig, StickMapper
 
@@ -48,6 +49,14 @@ ENGAGE_FILTERED = ("gamma_rad", "theta_rad", "alpha_rad", "q_radps", "speed_mps"
 #: cut-off time constant of the wind-α complementary filter [s] (docs/sensors.md, docs/lq.md: chosen
 #: between the still-air surface activity and the gust alleviation's lag)
 WIND_TAU_S = 0.07
+#: the baro-inertial vertical channel runs this many of its slowest error time constants
+#: before engage (its drift estimate has converged: e⁻⁵ of the initial error is left)
+VERTICAL_SETTLE_TIME_CONSTANTS = 5.0
+#: process noise of the n_z-only vertical-acceleration model [m/s²] (thrust, drag and
+#: the body-x specific force the model takes at its steady value)
+ACCEL_MODEL_SD_MPS2 = 0.5
+#: random walk of the vertical channel's acceleration bias [m/s² per √s]
+ACCEL_BIAS_WALK = 1e-3
 #: a vane whose output has not changed for this long is taken as failed (stuck) [s]:
 #: with noise on every sample a working vane never repeats its reading for 30 samples
 VANE_STUCK_S = 0.5
@@ -61,6 +70,41 @@ def check_sensor_config(value, name: str = "sensors") -> None:
 
     if not isinstance(value, SensorConfig):
         raise ValueError(f"{name} must be a dlc.sensors.SensorConfig or None, got {type(value).__name__}")
+
+
+def inertial_estimator(sensors, dt_s: float) -> InertialEstimator:
+    """The :class:`InertialEstimator` of the law-side estimation for the sensor set ``sensors``
+    at the law step ``dt_s``: θ̂ rate-aided on the gyros, ḣ̂ from the baro-inertial vertical
+    channel (:class:`BaroInertialFilter`: n_z, INS vertical speed with its Gauss-Markov drift,
+    barometric altitude with its lag), every variance from :func:`dlc.sensors.channel_specs`.
+    A unit sampled slower than the law is seen ``1/(rate·dt)`` times per sample: its
+    per-sample variance is scaled by that count (the same information per second)."""
+    from dlc.sensors import channel_specs
+
+    sp = channel_specs(sensors)
+
+    def var(name: str) -> float:
+        c = sp[name]
+        return max(c.white_variance, 1e-14) * max(1.0, 1.0 / (c.rate_hz * dt_s))
+
+    vsp, baro = sp["vertical_speed_mps"], sp["altitude_m"]
+    accel_var = max(sp["nz_g"].white_variance, 1e-14) * G0_MPS2 * G0_MPS2 + ACCEL_MODEL_SD_MPS2 ** 2
+    vertical = BaroInertialFilter(dt_s, accel_var, ACCEL_BIAS_WALK, var("vertical_speed_mps"),
+                                  max(vsp.drift_sd, 1e-6), max(vsp.drift_time_s, 1.0), var("altitude_m"), baro.lag_s)
+    w = {k: max(v.white_variance, 1e-14) for k, v in sp.items()}
+    return InertialEstimator(dt_s, w["theta_rad"], w["q_radps"], w["vertical_speed_mps"], w["nz_g"],
+                             accel_model_sd_mps2=ACCEL_MODEL_SD_MPS2, accel_bias_walk=ACCEL_BIAS_WALK,
+                             vertical=vertical)
+
+
+def vertical_settle_time_s(est: InertialEstimator) -> float:
+    """:data:`VERTICAL_SETTLE_TIME_CONSTANTS` × the slowest time constant of the vertical
+    channel's error dynamics, (I − M C) A of :func:`baro_inertial_design` [s]."""
+    d = est.vertical.design
+    C = np.array([[0.0, 1.0, 0.0, 1.0, 0.0], [0.0, 0.0, 0.0, 0.0, 1.0]])
+    F = (np.eye(5) - d["M_both"] @ C) @ d["A"]
+    rho = float(np.max(np.abs(np.linalg.eigvals(F))))
+    return VERTICAL_SETTLE_TIME_CONSTANTS * est.dt_s / -math.log(rho)
 
 
 def is_sensed(sensors) -> bool:
@@ -110,13 +154,15 @@ class DLCFrontEnd:
         self.dt_s = float(dt_s)
         self.engage_history_s = ENGAGE_HISTORY_S if self.sensed else 0.0
         if self.sensed:
-            from dlc.sensors import channel_specs
-
-            sp = channel_specs(sensors)
-            var = {k: max(v.white_variance, 1e-14) for k, v in sp.items()}
             self.engage_ref = EngageReference(ENGAGE_TAU_S, 1.0 / 120.0, ENGAGE_FILTERED)
-            self.inertial = InertialEstimator(self.dt_s, var["theta_rad"], var["q_radps"], var["vertical_speed_mps"],
-                                              var["nz_g"])
+            self.inertial = inertial_estimator(sensors, self.dt_s)
+            # the vertical channel runs before engage (as an FCS's does from take-off) until its
+            # drift estimate has converged; the engage filters see its γ̂ and ḣ̂
+            self.engage_history_s = max(ENGAGE_HISTORY_S, vertical_settle_time_s(self.inertial))
+            self._observe_every = max(1, int(round(self.dt_s * 120.0)))
+            self._observed = 0
+            #: time of the vertical channel's last update (the pre-engage samples carry the engage time)
+            self._vertical_t_s = math.nan
             vane_lag = max(sensors.alpha_vane.lag_s - sensors.ins.lag_s, 0.0)
             self.wind = WindAlphaEstimator(WIND_TAU_S, self.dt_s, vane_lag_s=vane_lag,
                                            lever_arm_m=sensors.alpha_vane.lever_arm_m)
@@ -134,8 +180,15 @@ class DLCFrontEnd:
     # -- before engage ------------------------------------------------------------
     def observe(self, meas: Measurement) -> None:
         """One sample before engage (120 Hz): feeds the engage filters."""
-        m, _bad = self.guard.check(meas)
+        m, bad = self.guard.check(meas)
         if self.sensed:
+            est = self.inertial
+            if self._observed % self._observe_every == 0:  # at the law's rate
+                est.update(m, invalid=bad)
+                self._vertical_t_s = m.t_s
+            self._observed += 1
+            if math.isfinite(est.vs_mps) and math.isfinite(est.gamma_rad):
+                m = dataclasses.replace(m, gamma_rad=est.gamma_rad, vertical_speed_mps=est.vs_mps)
             self.engage_ref.update(m)
 
     def filtered(self, meas: Measurement) -> Measurement:
@@ -169,7 +222,11 @@ class DLCFrontEnd:
         lim = self.limits
         u0 = np.clip(np.array([meas.canard_rad, meas.elevator_rad], dtype=float), lim.lower_rad, lim.upper_rad)
         if self.sensed:
-            self.inertial.reset(meas)
+            # keep the running vertical channel (its drift estimate) unless it is stale
+            keep = abs(meas.t_s - self._vertical_t_s) <= 2.0 * self.dt_s + 1e-9
+            self.inertial.reset(meas, keep_vertical=keep)
+            self._observed = 0
+            self._vertical_t_s = meas.t_s
             a_g = self.inertial.alpha_ground_rad
             a_w0 = meas.alpha_rad - a_g if math.isfinite(a_g) else 0.0
             self.wind.reset(a_w0)
@@ -180,7 +237,8 @@ class DLCFrontEnd:
     # -- every law step (sensed path) -----------------------------------------------
     def signals(self, meas: Measurement) -> tuple[float, float, float, float]:
         """``(θ̂, γ̂, α̂_ground, α̂_wind)`` [rad] of this (guarded) sample — sensed path only."""
-        th, gam, a_g = self.inertial.update(meas)
+        th, gam, a_g = self.inertial.update(meas, invalid=self.guard.last_invalid)
+        self._vertical_t_s = meas.t_s
         a_v = meas.alpha_rad
         if not self.vane_failed:
             if a_v == self._vane_last:

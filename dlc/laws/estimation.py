@@ -262,6 +262,8 @@ class ValidityGuard:
         self.counts = dict.fromkeys(GUARDED_FIELDS, 0)
         self.invalid_total = 0
         self._last_tuple = None
+        #: the fields held in the last :meth:`check`
+        self.last_invalid: tuple[str, ...] = ()
         if meas is not None:
             self.check(meas)
 
@@ -271,8 +273,11 @@ class ValidityGuard:
         s = sum(vals)
         if s - s == 0.0:  # every field finite (the sum of finite numbers can only overflow: slow path then)
             self._last_tuple = vals
+            self.last_invalid = ()
             return meas, ()
-        return self._slow(meas, vals)
+        out = self._slow(meas, vals)
+        self.last_invalid = out[1]
+        return out
 
     def _slow(self, meas: Measurement, vals) -> tuple[Measurement, tuple[str, ...]]:
         last = self._last
@@ -302,6 +307,8 @@ class ValidityGuard:
 # ---------------------------------------------------------------------------
 
 _G0 = 9.80665
+#: standard gravity [m/s²]
+G0_MPS2 = _G0
 
 
 @lru_cache(maxsize=256)
@@ -384,6 +391,173 @@ class RateAidedFilter:
         return y
 
 
+#: the states of :class:`BaroInertialFilter`
+BARO_INERTIAL_STATES = ("h_m", "vs_mps", "accel_bias_mps2", "vs_drift_mps", "baro_lagged_m")
+
+
+@lru_cache(maxsize=64)
+def baro_inertial_design(dt_s: float, accel_var: float, accel_bias_walk: float, vs_var: float, vs_drift_sd: float,
+                         vs_drift_time_s: float, baro_var: float, baro_lag_s: float) -> dict:
+    """Stationary Kalman design of the baro-inertial vertical channel (:class:`BaroInertialFilter`).
+
+    The model, one law step Δt, state x = [h, ḣ, b, d, h_L]:
+
+        h⁺   = h + Δt ḣ + ½Δt² (u − b + w_a)    (u: the vertical acceleration from n_z)
+        ḣ⁺   = ḣ + Δt (u − b + w_a)
+        b⁺   = b + w_b                           (accelerometer / n_z-model bias, random walk)
+        d⁺   = φ d + w_d,  φ = e^(−Δt/τ_d)        (INS vertical-velocity drift, Gauss-Markov)
+        h_L⁺ = h_L + a (h⁺ − h_L),  a = 1 − e^(−Δt/τ_b)   (the static system's lag, as in dlc.sensors)
+
+    measured: z₁ = ḣ + d + v₁ (INS vertical speed), z₂ = h_L + v₂ (barometric altitude;
+    its constant per-run bias is absorbed in ĥ and h_L alike and does not reach ḣ̂). The
+    classical third-order baro-inertial loop (vertical channel damped by the barometric
+    altitude: e.g. Kayton & Fried, *Avionics Navigation Systems*, 2nd ed., Wiley 1997,
+    §7.5; Widnall & Sinha, "Optimizing the gains of the baro-inertial vertical channel",
+    J. Guidance and Control 3(2), 1980) with the INS's own vertical-speed drift as a state,
+    so that it is observable from the barometer.
+
+    Variances: ``accel_var`` of w_a per step [(m/s²)²], ``accel_bias_walk`` [m/s² per √s],
+    ``vs_var``, ``baro_var`` per law step (the caller scales a unit's per-sample variance by
+    the number of law steps it is held), ``vs_drift_sd`` [m/s] and ``vs_drift_time_s`` [s]
+    the drift's stationary sd and correlation time, ``baro_lag_s`` [s].
+
+    Returns a dict of read-only arrays: ``A`` (5×5), ``B`` (5, the input column), the
+    measurement-update gains ``M_both`` (5×2, [INS, baro]), ``M_baro`` (5×1, the INS invalid)
+    and ``M_ins`` (5×1, the baro invalid: ḣ and b corrected as the two-state
+    :func:`rate_aided_gains` filter, the drift estimate held), ``P`` (the stationary
+    a-posteriori covariance of the full filter) and ``phi``, ``a``. The gains are
+    M = P⁻ Cᵀ (C P⁻ Cᵀ + R)⁻¹ from the a-priori covariance P⁻ of the filter DARE
+    (``control.dlqe``), so the update is x̂ ← x̂⁻ + M (z − C x̂⁻)."""
+    import control
+
+    for name, v in (("dt_s", dt_s), ("accel_var", accel_var), ("accel_bias_walk", accel_bias_walk),
+                    ("vs_var", vs_var), ("vs_drift_sd", vs_drift_sd), ("vs_drift_time_s", vs_drift_time_s),
+                    ("baro_var", baro_var)):
+        if not (isinstance(v, (int, float)) and math.isfinite(v) and v > 0.0):
+            raise ValueError(f"{name} must be a positive finite number, got {v!r}")
+    if not (isinstance(baro_lag_s, (int, float)) and math.isfinite(baro_lag_s) and baro_lag_s >= 0.0):
+        raise ValueError(f"baro_lag_s must be a finite time constant >= 0 [s], got {baro_lag_s!r}")
+    dt = float(dt_s)
+    a = 1.0 if baro_lag_s == 0.0 else _Lag(float(baro_lag_s), dt).a
+    phi = math.exp(-dt / vs_drift_time_s)
+    h2 = 0.5 * dt * dt
+    A = np.array([[1.0, dt, -h2, 0.0, 0.0],
+                  [0.0, 1.0, -dt, 0.0, 0.0],
+                  [0.0, 0.0, 1.0, 0.0, 0.0],
+                  [0.0, 0.0, 0.0, phi, 0.0],
+                  [a, a * dt, -a * h2, 0.0, 1.0 - a]])
+    B = np.array([h2, dt, 0.0, 0.0, a * h2])
+    G = np.column_stack([B, [0, 0, 1.0, 0, 0], [0, 0, 0, 1.0, 0]])
+    Qn = np.diag([accel_var, accel_bias_walk ** 2 * dt, vs_drift_sd ** 2 * (1.0 - phi * phi)])
+    C = np.array([[0.0, 1.0, 0.0, 1.0, 0.0], [0.0, 0.0, 0.0, 0.0, 1.0]])
+    R = np.diag([vs_var, baro_var])
+
+    def gain(rows):
+        Cs, Rs = C[rows], R[np.ix_(rows, rows)]
+        _L, P, _E = control.dlqe(A, G, Cs, Qn, Rs)
+        P = np.asarray(P, dtype=float)
+        M = P @ Cs.T @ np.linalg.inv(Cs @ P @ Cs.T + Rs)
+        return M, (np.eye(5) - M @ Cs) @ P
+
+    M_both, P_post = gain([0, 1])
+    M_baro, _ = gain([1])
+    k_v, k_b = rate_aided_gains(dt, float(accel_var), float(accel_bias_walk ** 2 * dt), float(vs_var))
+    M_ins = np.array([[0.0], [k_v], [k_b], [0.0], [0.0]])
+    out = {"A": A, "B": B, "M_both": M_both, "M_baro": M_baro, "M_ins": M_ins, "P": P_post, "phi": phi, "a": a}
+    for v in out.values():
+        if isinstance(v, np.ndarray):
+            v.setflags(write=False)
+    return out
+
+
+class BaroInertialFilter:
+    """The vertical channel of an FCS: vertical speed from the accelerometer, the INS
+    vertical speed and the barometric altitude (:func:`baro_inertial_design`).
+
+    The INS vertical speed alone is rate-aided but carries its slow drift (Gauss-Markov,
+    a minute): held as γ̂ = atan2(ḣ̂, V_g) it makes the true path drift. The barometric
+    altitude makes the drift observable (a constant altitude bias does not bias a rate).
+    The filter is complementary: on an acceleration, a vertical speed and a (lagged)
+    altitude that agree, its ḣ̂ is the true vertical speed without lag.
+
+    Use: ``reset(vs, h)`` with a first INS vertical speed and barometric altitude, then
+    ``update(a_up, vs, h_baro) -> ḣ̂`` once per law step. A NaN ``vs`` or ``h_baro`` leaves
+    its measurement out (the update with the other one's gain; both NaN: prediction only),
+    a NaN ``a_up`` predicts without acceleration (ḣ̂ held); each counted in
+    :attr:`invalid_count`.
+
+    Attributes
+    ----------
+    x : the state [ĥ, ḣ̂, b̂, d̂, ĥ_L] (:data:`BARO_INERTIAL_STATES`); ĥ carries the baro bias
+    vs_mps, vs_drift_mps : ḣ̂ and d̂ [m/s]
+    vs_error_var : stationary a-posteriori variance of ḣ̂ [(m/s)²]
+    n_updates : updates since :meth:`reset`
+    """
+
+    def __init__(self, dt_s: float, accel_var: float, accel_bias_walk: float, vs_var: float, vs_drift_sd: float,
+                 vs_drift_time_s: float, baro_var: float, baro_lag_s: float):
+        self.dt_s = float(dt_s)
+        d = baro_inertial_design(float(dt_s), float(accel_var), float(accel_bias_walk), float(vs_var),
+                                 float(vs_drift_sd), float(vs_drift_time_s), float(baro_var), float(baro_lag_s))
+        self.design = d
+        self._phi, self._a = d["phi"], d["a"]
+        self._m_both = tuple(tuple(float(v) for v in row) for row in d["M_both"])
+        self._m_baro = tuple(float(v) for v in d["M_baro"][:, 0])
+        self._m_ins = tuple(float(v) for v in d["M_ins"][:, 0])
+        self.vs_error_var = float(d["P"][1, 1])
+        self.reset(math.nan, math.nan)
+
+    def reset(self, vs_mps: float, h_baro_m: float) -> None:
+        """Start at ḣ̂ = ``vs_mps`` and ĥ = ĥ_L = ``h_baro_m`` (bias and drift estimates 0)."""
+        self.x = [float(h_baro_m), float(vs_mps), 0.0, 0.0, float(h_baro_m)]
+        self.invalid_count = 0
+        self.n_updates = 0
+
+    @property
+    def vs_mps(self) -> float:
+        return self.x[1]
+
+    @property
+    def vs_drift_mps(self) -> float:
+        return self.x[3]
+
+    def update(self, a_up_mps2: float, vs_mps: float, h_baro_m: float) -> float:
+        """One law step; returns ḣ̂ [m/s]."""
+        h, v, b, d, hl = self.x
+        if v != v or h != h:  # not started: start on the first finite pair
+            if math.isfinite(vs_mps) and math.isfinite(h_baro_m):
+                self.reset(vs_mps, h_baro_m)
+            return self.x[1]
+        dt = self.dt_s
+        if math.isfinite(a_up_mps2):
+            acc = a_up_mps2 - b
+        else:
+            acc = 0.0
+            self.invalid_count += 1
+        h = h + dt * v + 0.5 * dt * dt * acc
+        v = v + dt * acc
+        d = self._phi * d
+        hl = hl + self._a * (h - hl)
+        ok_v, ok_h = math.isfinite(vs_mps), math.isfinite(h_baro_m)
+        x = [h, v, b, d, hl]
+        if ok_v and ok_h:
+            e1, e2 = vs_mps - (v + d), h_baro_m - hl
+            x = [xi + m1 * e1 + m2 * e2 for xi, (m1, m2) in zip(x, self._m_both)]
+        elif ok_h:
+            e2 = h_baro_m - hl
+            x = [xi + m * e2 for xi, m in zip(x, self._m_baro)]
+            self.invalid_count += 1
+        elif ok_v:
+            e1 = vs_mps - (v + d)
+            x = [xi + m * e1 for xi, m in zip(x, self._m_ins)]
+            self.invalid_count += 1
+        else:
+            self.invalid_count += 1
+        self.x = x
+        self.n_updates += 1
+        return x[1]
+
+
 def ground_alpha_from(theta_rad: float, phi_rad: float, psi_rad: float, track_rad: float,
                       ground_speed_mps: float, vertical_speed_mps: float) -> float:
     """:func:`dlc.laws.base.ground_alpha_rad` from its six inputs (the law's filtered θ
@@ -408,14 +582,16 @@ class InertialEstimator:
     * ḣ̂: the vertical speed integrated from the accelerometer's normal load factor,
       ḧ ≈ g cos θ (n_z cos φ − cos θ) (the body-axis specific force along x taken at
       its steady value g sin θ, no axial accelerometer in the model), corrected by
-      the INS vertical speed; the bias state absorbs the approximation's and the
+      the INS vertical speed and, with ``vertical`` (a :class:`BaroInertialFilter`), by
+      the barometric altitude, which removes the INS vertical-speed drift; without it a
+      two-state rate-aided filter whose bias state absorbs the approximation's and the
       accelerometer's slow errors;
     * γ̂ = atan2(ḣ̂, V_g) and α̂_ground (:func:`ground_alpha_from` with θ̂, ḣ̂).
 
-    Gains: stationary Kalman filters (:func:`rate_aided_gains`, ``control.dlqe``) from
-    the sensor set's noise (:func:`dlc.sensors.channel_specs`: the white variance
-    of the rate and of the value per sample) and a bias random walk. The laws use
-    these in place of the raw θ, γ and α_ground.
+    Gains: stationary Kalman filters (:func:`rate_aided_gains`, :func:`baro_inertial_design`,
+    ``control.dlqe``) from the sensor set's noise (:func:`dlc.sensors.channel_specs`: the
+    white variance of the rate and of the value per sample) and a bias random walk. The
+    laws use these in place of the raw θ, γ and α_ground.
 
     Parameters
     ----------
@@ -425,28 +601,38 @@ class InertialEstimator:
     accel_model_sd_mps2 : white process noise of the vertical-acceleration model [m/s²]
         (what the n_z-only model misses: thrust and drag changes, ...)
     bias_sd_per_s : random-walk rate of the bias states, [rad/s per √s] and [m/s² per √s]
+    vertical : the baro-inertial vertical channel (None: the INS vertical speed only)
     """
 
     def __init__(self, dt_s: float, theta_var: float, q_var: float, vs_var: float, nz_var: float,
-                 accel_model_sd_mps2: float = 0.05, gyro_bias_walk: float = 1e-5, accel_bias_walk: float = 1e-3):
+                 accel_model_sd_mps2: float = 0.05, gyro_bias_walk: float = 1e-5, accel_bias_walk: float = 1e-3,
+                 vertical: BaroInertialFilter | None = None):
         self.dt_s = float(dt_s)
         th_args = (float(dt_s), float(q_var), float(gyro_bias_walk ** 2 * dt_s), float(theta_var))
         vs_args = (float(dt_s), float(nz_var * _G0 * _G0 + accel_model_sd_mps2 ** 2), float(accel_bias_walk ** 2 * dt_s),
                    float(vs_var))
         self.theta = RateAidedFilter(*th_args)
         self.vs = RateAidedFilter(*vs_args)
+        self.vertical = vertical
         #: stationary error variances of θ̂ [rad²] and ḣ̂ [(m/s)²] (for a Kalman filter downstream)
         self.theta_error_var = rate_aided_error_var(*th_args)
-        self.vs_error_var = rate_aided_error_var(*vs_args)
+        self.vs_error_var = rate_aided_error_var(*vs_args) if vertical is None else vertical.vs_error_var
         self.theta_rad = self.vs_mps = self.gamma_rad = self.alpha_ground_rad = math.nan
 
-    def reset(self, meas: Measurement) -> None:
+    def reset(self, meas: Measurement, keep_vertical: bool = False) -> None:
+        """Restart at ``meas``; ``keep_vertical``: a baro-inertial channel that has been
+        running (:meth:`update` before engage) keeps its state (its drift estimate)."""
         self.theta.reset(meas.theta_rad)
-        self.vs.reset(meas.vertical_speed_mps)
+        if self.vertical is None:
+            self.vs.reset(meas.vertical_speed_mps)
+        elif not (keep_vertical and self.vertical.n_updates > 0 and math.isfinite(self.vertical.vs_mps)):
+            self.vertical.reset(meas.vertical_speed_mps, meas.altitude_m)
         self.update(meas, predict=False)
 
-    def update(self, meas: Measurement, predict: bool = True) -> tuple[float, float, float]:
-        """``(θ̂, γ̂, α̂_ground)`` [rad] after this sample."""
+    def update(self, meas: Measurement, predict: bool = True, invalid: tuple[str, ...] = ()) -> tuple[float, float, float]:
+        """``(θ̂, γ̂, α̂_ground)`` [rad] after this sample. ``invalid``: fields the validity
+        guard held this sample (a held barometric altitude or INS vertical speed is left
+        out of the vertical channel's update, not taken as a constant)."""
         phi, q, r = meas.phi_rad, meas.q_radps, meas.r_radps
         th = self.theta.y
         if predict:
@@ -456,9 +642,20 @@ class InertialEstimator:
             th = self.theta.update(th_rate, meas.theta_rad)
             c = math.cos(th)
             a_up = _G0 * c * (meas.nz_g * cphi - c)
-            vs = self.vs.update(a_up, meas.vertical_speed_mps)
+            if self.vertical is None:
+                vs = self.vs.update(a_up, meas.vertical_speed_mps)
+            else:
+                vs_in, h_in = meas.vertical_speed_mps, meas.altitude_m
+                if invalid:
+                    if "vertical_speed_mps" in invalid:
+                        vs_in = math.nan
+                    if "altitude_m" in invalid:
+                        h_in = math.nan
+                    if "nz_g" in invalid:
+                        a_up = math.nan
+                vs = self.vertical.update(a_up, vs_in, h_in)
         else:
-            vs = self.vs.y
+            vs = self.vs.y if self.vertical is None else self.vertical.vs_mps
         gs = meas.ground_speed_mps
         self.theta_rad, self.vs_mps = th, vs
         self.gamma_rad = math.atan2(vs, gs) if gs > 0.1 else meas.gamma_rad
