@@ -52,11 +52,13 @@ WIND_TAU_S = 0.07
 #: the baro-inertial vertical channel runs this many of its slowest error time constants
 #: before engage (its drift estimate has converged: e⁻⁵ of the initial error is left)
 VERTICAL_SETTLE_TIME_CONSTANTS = 5.0
-#: process noise of the n_z-only vertical-acceleration model [m/s²] (thrust, drag and
-#: the body-x specific force the model takes at its steady value)
-ACCEL_MODEL_SD_MPS2 = 0.5
-#: random walk of the vertical channel's acceleration bias [m/s² per √s]
-ACCEL_BIAS_WALK = 1e-3
+#: white process noise of the n_z-only vertical-acceleration model [m/s²]
+ACCEL_MODEL_SD_MPS2 = 0.05
+#: the slow error of that model (the body-x specific force taken at its steady value g sin θ:
+#: speed changes, thrust and drag; accelerometer bias), a Gauss-Markov process: sd [m/s²] and
+#: correlation time [s] (docs/sensors.md: its spectrum on a landing run, truth signals)
+ACCEL_ERROR_SD_MPS2 = 0.03
+ACCEL_ERROR_TIME_S = 2.0
 #: a vane whose output has not changed for this long is taken as failed (stuck) [s]:
 #: with noise on every sample a working vane never repeats its reading for 30 samples
 VANE_STUCK_S = 0.5
@@ -89,20 +91,18 @@ def inertial_estimator(sensors, dt_s: float) -> InertialEstimator:
 
     vsp, baro = sp["vertical_speed_mps"], sp["altitude_m"]
     accel_var = max(sp["nz_g"].white_variance, 1e-14) * G0_MPS2 * G0_MPS2 + ACCEL_MODEL_SD_MPS2 ** 2
-    vertical = BaroInertialFilter(dt_s, accel_var, ACCEL_BIAS_WALK, var("vertical_speed_mps"),
+    vertical = BaroInertialFilter(dt_s, accel_var, ACCEL_ERROR_SD_MPS2, ACCEL_ERROR_TIME_S, var("vertical_speed_mps"),
                                   max(vsp.drift_sd, 1e-6), max(vsp.drift_time_s, 1.0), var("altitude_m"), baro.lag_s)
     w = {k: max(v.white_variance, 1e-14) for k, v in sp.items()}
     return InertialEstimator(dt_s, w["theta_rad"], w["q_radps"], w["vertical_speed_mps"], w["nz_g"],
-                             accel_model_sd_mps2=ACCEL_MODEL_SD_MPS2, accel_bias_walk=ACCEL_BIAS_WALK,
-                             vertical=vertical)
+                             accel_model_sd_mps2=ACCEL_MODEL_SD_MPS2, vertical=vertical)
 
 
 def vertical_settle_time_s(est: InertialEstimator) -> float:
     """:data:`VERTICAL_SETTLE_TIME_CONSTANTS` × the slowest time constant of the vertical
     channel's error dynamics, (I − M C) A of :func:`baro_inertial_design` [s]."""
     d = est.vertical.design
-    C = np.array([[0.0, 1.0, 0.0, 1.0, 0.0], [0.0, 0.0, 0.0, 0.0, 1.0]])
-    F = (np.eye(5) - d["M_both"] @ C) @ d["A"]
+    F = (np.eye(5) - d["M_both"] @ d["C"]) @ d["A"]
     rho = float(np.max(np.abs(np.linalg.eigvals(F))))
     return VERTICAL_SETTLE_TIME_CONSTANTS * est.dt_s / -math.log(rho)
 

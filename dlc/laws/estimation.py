@@ -396,74 +396,81 @@ BARO_INERTIAL_STATES = ("h_m", "vs_mps", "accel_bias_mps2", "vs_drift_mps", "bar
 
 
 @lru_cache(maxsize=64)
-def baro_inertial_design(dt_s: float, accel_var: float, accel_bias_walk: float, vs_var: float, vs_drift_sd: float,
-                         vs_drift_time_s: float, baro_var: float, baro_lag_s: float) -> dict:
+def baro_inertial_design(dt_s: float, accel_var: float, accel_error_sd: float, accel_error_time_s: float,
+                         vs_var: float, vs_drift_sd: float, vs_drift_time_s: float, baro_var: float,
+                         baro_lag_s: float) -> dict:
     """Stationary Kalman design of the baro-inertial vertical channel (:class:`BaroInertialFilter`).
 
     The model, one law step Δt, state x = [h, ḣ, b, d, h_L]:
 
         h⁺   = h + Δt ḣ + ½Δt² (u − b + w_a)    (u: the vertical acceleration from n_z)
         ḣ⁺   = ḣ + Δt (u − b + w_a)
-        b⁺   = b + w_b                           (accelerometer / n_z-model bias, random walk)
-        d⁺   = φ d + w_d,  φ = e^(−Δt/τ_d)        (INS vertical-velocity drift, Gauss-Markov)
-        h_L⁺ = h_L + a (h⁺ − h_L),  a = 1 − e^(−Δt/τ_b)   (the static system's lag, as in dlc.sensors)
+        b⁺   = φ_b b + w_b,  φ_b = e^(−Δt/τ_b)    (slow error of u: accelerometer bias and what
+                                                  the n_z-only model misses, Gauss-Markov)
+        d⁺   = φ_d d + w_d,  φ_d = e^(−Δt/τ_d)    (INS vertical-velocity drift, Gauss-Markov)
+        h_L⁺ = h_L + a (h⁺ − h_L),  a = 1 − e^(−Δt/τ_L)   (the static system's lag, as in dlc.sensors)
 
     measured: z₁ = ḣ + d + v₁ (INS vertical speed), z₂ = h_L + v₂ (barometric altitude;
-    its constant per-run bias is absorbed in ĥ and h_L alike and does not reach ḣ̂). The
-    classical third-order baro-inertial loop (vertical channel damped by the barometric
-    altitude: e.g. Kayton & Fried, *Avionics Navigation Systems*, 2nd ed., Wiley 1997,
-    §7.5; Widnall & Sinha, "Optimizing the gains of the baro-inertial vertical channel",
-    J. Guidance and Control 3(2), 1980) with the INS's own vertical-speed drift as a state,
-    so that it is observable from the barometer.
+    its constant per-run bias is absorbed in ĥ and h_L alike and does not reach ḣ̂). This is
+    the classical baro-inertial vertical channel (the inertial vertical speed damped by the
+    barometric altitude: e.g. Kayton & Fried, *Avionics Navigation Systems*, 2nd ed., Wiley
+    1997, ch. 7; Widnall & Sinha, "Optimizing the gains of the baro-inertial vertical channel",
+    J. Guidance and Control 3(2), 1980) with the INS's own vertical-speed drift as a state, so
+    that it is observable from the barometer; the acceleration error is a shaping filter
+    (Gauss-Markov, e.g. Brown & Hwang, *Introduction to Random Signals and Applied Kalman
+    Filtering*, ch. 4) so that u is trusted at high frequency and not at low frequency.
 
-    Variances: ``accel_var`` of w_a per step [(m/s²)²], ``accel_bias_walk`` [m/s² per √s],
-    ``vs_var``, ``baro_var`` per law step (the caller scales a unit's per-sample variance by
-    the number of law steps it is held), ``vs_drift_sd`` [m/s] and ``vs_drift_time_s`` [s]
-    the drift's stationary sd and correlation time, ``baro_lag_s`` [s].
+    Variances: ``accel_var`` of the white w_a [(m/s²)²], ``accel_error_sd`` [m/s²] and
+    ``accel_error_time_s`` [s] of b, ``vs_var`` and ``baro_var`` per law step (the caller scales
+    a unit's per-sample variance by the number of law steps it is held), ``vs_drift_sd`` [m/s]
+    and ``vs_drift_time_s`` [s] of d, ``baro_lag_s`` [s].
 
-    Returns a dict of read-only arrays: ``A`` (5×5), ``B`` (5, the input column), the
-    measurement-update gains ``M_both`` (5×2, [INS, baro]), ``M_baro`` (5×1, the INS invalid)
-    and ``M_ins`` (5×1, the baro invalid: ḣ and b corrected as the two-state
-    :func:`rate_aided_gains` filter, the drift estimate held), ``P`` (the stationary
-    a-posteriori covariance of the full filter) and ``phi``, ``a``. The gains are
-    M = P⁻ Cᵀ (C P⁻ Cᵀ + R)⁻¹ from the a-priori covariance P⁻ of the filter DARE
-    (``control.dlqe``), so the update is x̂ ← x̂⁻ + M (z − C x̂⁻)."""
+    Returns a dict of read-only arrays: ``A`` (5×5), ``B`` (5, the input column), ``C`` (2×5),
+    the measurement-update gains ``M_both`` (5×2, [INS, baro]), ``M_baro`` (5×1, the INS
+    invalid), ``M_ins`` (5×1, the baro invalid: ḣ, b, d corrected, h and h_L only predicted),
+    ``P`` (the stationary a-posteriori covariance of the full filter) and ``phi_b``, ``phi_d``,
+    ``a``. Each gain is M = P⁻ Cᵀ (C P⁻ Cᵀ + R)⁻¹ from the a-priori covariance P⁻ of the
+    filter DARE (``control.dlqe``); the update is x̂ ← x̂⁻ + M (z − C x̂⁻)."""
     import control
 
-    for name, v in (("dt_s", dt_s), ("accel_var", accel_var), ("accel_bias_walk", accel_bias_walk),
-                    ("vs_var", vs_var), ("vs_drift_sd", vs_drift_sd), ("vs_drift_time_s", vs_drift_time_s),
-                    ("baro_var", baro_var)):
+    for name, v in (("dt_s", dt_s), ("accel_var", accel_var), ("accel_error_sd", accel_error_sd),
+                    ("accel_error_time_s", accel_error_time_s), ("vs_var", vs_var), ("vs_drift_sd", vs_drift_sd),
+                    ("vs_drift_time_s", vs_drift_time_s), ("baro_var", baro_var)):
         if not (isinstance(v, (int, float)) and math.isfinite(v) and v > 0.0):
             raise ValueError(f"{name} must be a positive finite number, got {v!r}")
     if not (isinstance(baro_lag_s, (int, float)) and math.isfinite(baro_lag_s) and baro_lag_s >= 0.0):
         raise ValueError(f"baro_lag_s must be a finite time constant >= 0 [s], got {baro_lag_s!r}")
     dt = float(dt_s)
     a = 1.0 if baro_lag_s == 0.0 else _Lag(float(baro_lag_s), dt).a
-    phi = math.exp(-dt / vs_drift_time_s)
+    phi_b = math.exp(-dt / accel_error_time_s)
+    phi_d = math.exp(-dt / vs_drift_time_s)
     h2 = 0.5 * dt * dt
     A = np.array([[1.0, dt, -h2, 0.0, 0.0],
                   [0.0, 1.0, -dt, 0.0, 0.0],
-                  [0.0, 0.0, 1.0, 0.0, 0.0],
-                  [0.0, 0.0, 0.0, phi, 0.0],
+                  [0.0, 0.0, phi_b, 0.0, 0.0],
+                  [0.0, 0.0, 0.0, phi_d, 0.0],
                   [a, a * dt, -a * h2, 0.0, 1.0 - a]])
     B = np.array([h2, dt, 0.0, 0.0, a * h2])
     G = np.column_stack([B, [0, 0, 1.0, 0, 0], [0, 0, 0, 1.0, 0]])
-    Qn = np.diag([accel_var, accel_bias_walk ** 2 * dt, vs_drift_sd ** 2 * (1.0 - phi * phi)])
+    Qn = np.diag([accel_var, accel_error_sd ** 2 * (1.0 - phi_b * phi_b), vs_drift_sd ** 2 * (1.0 - phi_d * phi_d)])
     C = np.array([[0.0, 1.0, 0.0, 1.0, 0.0], [0.0, 0.0, 0.0, 0.0, 1.0]])
     R = np.diag([vs_var, baro_var])
 
-    def gain(rows):
-        Cs, Rs = C[rows], R[np.ix_(rows, rows)]
-        _L, P, _E = control.dlqe(A, G, Cs, Qn, Rs)
+    def gain(states, rows):
+        As, Gs, Cs, Rs = A[np.ix_(states, states)], G[states], C[np.ix_(rows, states)], R[np.ix_(rows, rows)]
+        _L, P, _E = control.dlqe(As, Gs, Cs, Qn, Rs)
         P = np.asarray(P, dtype=float)
-        M = P @ Cs.T @ np.linalg.inv(Cs @ P @ Cs.T + Rs)
-        return M, (np.eye(5) - M @ Cs) @ P
+        Ms = P @ Cs.T @ np.linalg.inv(Cs @ P @ Cs.T + Rs)
+        M = np.zeros((5, len(rows)))
+        M[states] = Ms
+        return M, (np.eye(len(states)) - Ms @ Cs) @ P
 
-    M_both, P_post = gain([0, 1])
-    M_baro, _ = gain([1])
-    k_v, k_b = rate_aided_gains(dt, float(accel_var), float(accel_bias_walk ** 2 * dt), float(vs_var))
-    M_ins = np.array([[0.0], [k_v], [k_b], [0.0], [0.0]])
-    out = {"A": A, "B": B, "M_both": M_both, "M_baro": M_baro, "M_ins": M_ins, "P": P_post, "phi": phi, "a": a}
+    everything = [0, 1, 2, 3, 4]
+    M_both, P_post = gain(everything, [0, 1])
+    M_baro, _ = gain(everything, [1])  # the drift unobservable but stable: detectable
+    M_ins, _ = gain([1, 2, 3], [0])  # the heights unobservable (not detectable): predicted only
+    out = {"A": A, "B": B, "C": C, "M_both": M_both, "M_baro": M_baro, "M_ins": M_ins, "P": P_post,
+           "phi_b": phi_b, "phi_d": phi_d, "a": a}
     for v in out.values():
         if isinstance(v, np.ndarray):
             v.setflags(write=False)
@@ -494,13 +501,14 @@ class BaroInertialFilter:
     n_updates : updates since :meth:`reset`
     """
 
-    def __init__(self, dt_s: float, accel_var: float, accel_bias_walk: float, vs_var: float, vs_drift_sd: float,
-                 vs_drift_time_s: float, baro_var: float, baro_lag_s: float):
+    def __init__(self, dt_s: float, accel_var: float, accel_error_sd: float, accel_error_time_s: float, vs_var: float,
+                 vs_drift_sd: float, vs_drift_time_s: float, baro_var: float, baro_lag_s: float):
         self.dt_s = float(dt_s)
-        d = baro_inertial_design(float(dt_s), float(accel_var), float(accel_bias_walk), float(vs_var),
-                                 float(vs_drift_sd), float(vs_drift_time_s), float(baro_var), float(baro_lag_s))
+        d = baro_inertial_design(float(dt_s), float(accel_var), float(accel_error_sd), float(accel_error_time_s),
+                                 float(vs_var), float(vs_drift_sd), float(vs_drift_time_s), float(baro_var),
+                                 float(baro_lag_s))
         self.design = d
-        self._phi, self._a = d["phi"], d["a"]
+        self._phi_b, self._phi_d, self._a = d["phi_b"], d["phi_d"], d["a"]
         self._m_both = tuple(tuple(float(v) for v in row) for row in d["M_both"])
         self._m_baro = tuple(float(v) for v in d["M_baro"][:, 0])
         self._m_ins = tuple(float(v) for v in d["M_ins"][:, 0])
@@ -536,7 +544,8 @@ class BaroInertialFilter:
             self.invalid_count += 1
         h = h + dt * v + 0.5 * dt * dt * acc
         v = v + dt * acc
-        d = self._phi * d
+        b = self._phi_b * b
+        d = self._phi_d * d
         hl = hl + self._a * (h - hl)
         ok_v, ok_h = math.isfinite(vs_mps), math.isfinite(h_baro_m)
         x = [h, v, b, d, hl]
