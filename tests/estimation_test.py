@@ -167,3 +167,125 @@ def test_validity_guard_output_is_finite_after_one_valid_sample(corruptions):
     assert set(bad) == {f for f, _ in corruptions}
     for f in GUARDED_FIELDS:
         assert math.isfinite(getattr(out, f))
+
+
+# ---------------------------------------------------------------- baro-inertial vertical channel
+from dlc.laws.estimation import BaroInertialFilter, baro_inertial_design  # noqa: E402
+from dlc.sensors.channel import Channel, lag_coefficient  # noqa: E402
+
+# a typical-like set at the LQ's 120 Hz: n_z white 0.03 m/s², model error GM 0.03 m/s² / 2 s,
+# INS ḣ noise 0.02 m/s (60 Hz: seen twice) with a 0.05 m/s / 60 s drift, baro 0.5 m (30 Hz: 4×), lag 0.2 s
+VERT = dict(dt_s=DT, accel_var=0.03 ** 2 + 0.05 ** 2, accel_error_sd=0.03, accel_error_time_s=2.0,
+            vs_var=2 * 0.02 ** 2, vs_drift_sd=0.05, vs_drift_time_s=60.0, baro_var=4 * 0.5 ** 2, baro_lag_s=0.2)
+
+
+def _vertical_truth(n: int, seed: int = 0):
+    """A manoeuvring descent at 120 Hz from h = 500 m, ḣ = −5 m/s: vertical acceleration a sum of
+    sines (0.05–1 Hz), ḣ = ∫a, h = ∫ḣ (the same discretisation as the filter's prediction)."""
+    t = np.arange(n) * DT
+    rng = np.random.default_rng(seed)
+    acc = sum(0.3 * rng.uniform(0.5, 1.0) * np.sin(2 * np.pi * f * t + rng.uniform(0, 6.3)) for f in (0.05, 0.2, 1.0))
+    v, h = np.empty(n), np.empty(n)
+    v0, h0 = -5.0, 500.0
+    for k in range(n):
+        h0 = h0 + DT * v0 + 0.5 * DT * DT * acc[k]
+        v0 = v0 + DT * acc[k]
+        v[k], h[k] = v0, h0
+    return t, acc, v, h
+
+
+def _baro_lagged(h, lag_s=0.2, h_start=500.0):
+    """The barometric altitude through the sensor model's own first-order lag (dlc.sensors.Channel, 120 Hz,
+    no other error), settled on the height before the first sample."""
+    ch = Channel(np.random.SeedSequence(1), 1, lag_coefficient(lag_s, DT))
+    ch.reset(h_start)
+    return np.array([ch.sense(x) for x in h])
+
+
+def test_baro_inertial_gains_are_the_kalman_gains_of_the_documented_model():
+    """The gains are M = P⁻Cᵀ(CP⁻Cᵀ + R)⁻¹ with P⁻ the filter DARE's solution: recomputed here
+    with SciPy's solver from the model written out in the docstring."""
+    from scipy.linalg import solve_discrete_are
+
+    d = baro_inertial_design(*VERT.values())
+    dt, a = DT, 1 - math.exp(-DT / 0.2)
+    pb, pd = math.exp(-dt / 2.0), math.exp(-dt / 60.0)
+    A = np.array([[1, dt, -dt * dt / 2, 0, 0], [0, 1, -dt, 0, 0], [0, 0, pb, 0, 0], [0, 0, 0, pd, 0],
+                  [a, a * dt, -a * dt * dt / 2, 0, 1 - a]])
+    g = np.array([dt * dt / 2, dt, 0, 0, a * dt * dt / 2])
+    Q = (VERT["accel_var"] * np.outer(g, g) + np.diag([0, 0, 0.03 ** 2 * (1 - pb * pb), 0.05 ** 2 * (1 - pd * pd), 0]))
+    C = np.array([[0, 1, 0, 1, 0], [0, 0, 0, 0, 1.0]])
+    R = np.diag([VERT["vs_var"], VERT["baro_var"]])
+    P = solve_discrete_are(A.T, C.T, Q, R)
+    M = P @ C.T @ np.linalg.inv(C @ P @ C.T + R)
+    assert np.allclose(d["A"], A) and np.allclose(d["M_both"], M, rtol=1e-6, atol=1e-12)
+    assert d["M_ins"][0, 0] == 0.0 and d["M_ins"][4, 0] == 0.0  # no baro: the heights are only predicted
+
+
+def test_baro_inertial_filter_is_complementary_without_lag():
+    """An acceleration, a vertical speed and a lagged barometric altitude that agree (with a
+    constant 3 m altitude bias): ḣ̂ is the true vertical speed through a manoeuvre, no lag."""
+    t, acc, v, h = _vertical_truth(6000)
+    baro = _baro_lagged(h) + 3.0
+    f = BaroInertialFilter(*VERT.values())
+    f.reset(-5.0, 500.0 + 3.0)
+    est = np.array([f.update(acc[k], v[k], baro[k]) for k in range(len(t))])
+    assert np.max(np.abs(est - v)) < 1e-9  # a low-pass of the INS ḣ would lag the 1 Hz part by tens of ms
+    assert f.invalid_count == 0
+
+
+def _noisy_run(seed: int, n: int = 24000):
+    """120 Hz, 200 s: the truth plus the errors of the model (INS ḣ drift and noise, baro lag,
+    bias and noise, the acceleration's slow and white error), each as the docstring states."""
+    t, acc, v, h = _vertical_truth(n, seed)
+    rng = np.random.default_rng(seed + 100)
+    pd, pb = math.exp(-DT / 60.0), math.exp(-DT / 2.0)
+    drift, aerr = np.empty(n), np.empty(n)
+    d, b = 0.05 * rng.standard_normal(), 0.03 * rng.standard_normal()
+    for k in range(n):
+        d = pd * d + 0.05 * math.sqrt(1 - pd * pd) * rng.standard_normal()
+        b = pb * b + 0.03 * math.sqrt(1 - pb * pb) * rng.standard_normal()
+        drift[k], aerr[k] = d, b
+    ins = v + drift + 0.02 * rng.standard_normal(n)
+    baro = _baro_lagged(h) + 3.0 * rng.standard_normal() + 0.5 * rng.standard_normal(n)
+    u = acc + aerr + math.sqrt(VERT["accel_var"]) * rng.standard_normal(n)
+    return t, u, ins, baro, v, drift
+
+
+def test_baro_inertial_filter_removes_the_ins_vertical_speed_drift():
+    f = BaroInertialFilter(*VERT.values())
+    errs, raw = [], []
+    for seed in range(3):
+        t, u, ins, baro, v, drift = _noisy_run(seed)
+        f.reset(ins[0], baro[0])
+        est = np.array([f.update(u[k], ins[k], baro[k]) for k in range(len(t))])
+        k0 = len(t) // 4  # after the start transient
+        lp = np.ones(240) / 240  # the 2 s average: what moves the flight path
+        errs.append(np.convolve(est - v, lp, "valid")[k0:])
+        raw.append(np.convolve(ins - v, lp, "valid")[k0:])
+    e, r = np.concatenate(errs), np.concatenate(raw)
+    assert np.sqrt(np.mean(r ** 2)) > 0.03  # the drift is there in the raw INS ḣ (sd 0.05 m/s)
+    assert np.sqrt(np.mean(e ** 2)) < 0.4 * np.sqrt(np.mean(r ** 2))  # and removed from ḣ̂
+    assert abs(np.mean(e)) < 0.01
+    predicted = math.sqrt(f.vs_error_var)  # the stationary Kalman error (white part included)
+    assert np.sqrt(np.mean(e ** 2)) < predicted
+
+
+def test_baro_inertial_filter_handles_nan_inputs():
+    t, u, ins, baro, v, _ = _noisy_run(5, 12000)
+    f = BaroInertialFilter(*VERT.values())
+    assert math.isnan(f.update(u[0], math.nan, baro[0]))  # not started without both measurements
+    f.update(u[0], ins[0], baro[0])
+    out = []
+    for k in range(1, len(t)):
+        b = baro[k] if not 4000 <= k < 6000 else math.nan  # barometer lost for 16.7 s
+        s = ins[k] if not 8000 <= k < 8600 else math.nan  # INS vertical speed lost for 5 s
+        a = u[k] if not 10000 <= k < 10060 else math.nan
+        out.append(f.update(a, s, b))
+    out = np.array(out)
+    assert np.all(np.isfinite(out)) and all(math.isfinite(x) for x in f.x)
+    assert f.invalid_count == 2000 + 600 + 60
+    e = out - v[1:]
+    assert np.max(np.abs(e[4000:6000])) < 0.2  # on the INS alone: its drift, not a divergence
+    assert np.max(np.abs(e[8000:8600])) < 0.3  # on the barometer and n_z alone
+    assert np.sqrt(np.mean(e[-2000:] ** 2)) < 0.05  # and back after
