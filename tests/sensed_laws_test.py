@@ -70,9 +70,11 @@ def test_engage_reference_ignores_one_noisy_sample_at_engage():
     sigma = math.radians(0.05)
     front = DLCFrontEnd(StickConfig(), 100, SurfaceLimits(), "test", sensors=TYPICAL, dt_s=1 / 120)
     n = int(front.engage_history_s * 120)
-    for k in range(n):
-        front.observe(_meas(t_s=k / 120, gamma_rad=sigma * rng.standard_normal()))
-    ep = front.engage(_meas(t_s=n / 120, gamma_rad=math.radians(1.0)))  # the outlier
+    for k in range(n):  # the INS γ and vertical speed (V_g = 95 m/s) with the same noise
+        g = sigma * rng.standard_normal()
+        front.observe(_meas(t_s=n / 120, gamma_rad=g, vertical_speed_mps=95.0 * math.tan(g)))
+    out = math.radians(1.0)
+    ep = front.engage(_meas(t_s=n / 120, gamma_rad=out, vertical_speed_mps=95.0 * math.tan(out)))  # the outlier
     spread = sigma * math.sqrt((1 / 120) / (2 * ENGAGE_TAU_S))  # white noise through 1/(τs+1)
     assert abs(ep.gamma0_rad) <= 3 * spread
     assert abs(ep.gamma0_rad) < 0.05 * math.radians(1.0)
@@ -92,6 +94,27 @@ def test_rate_aided_filter_is_complementary_and_reduces_noise():
     assert abs(np.mean(err)) < 0.2 * sd  # no lag on a consistent signal (a low-pass would lag by ~0.02 rad here)
     predicted = math.sqrt(rate_aided_error_var(dt, var_q, 1e-12, sd ** 2))
     assert 0.5 * predicted < np.std(err) < 2.0 * predicted < sd  # as the Kalman error variance says, below the raw
+
+
+@pytest.mark.parametrize("law", ["lq", "mpc"])
+def test_the_ins_vertical_speed_drift_does_not_bias_the_held_flight_path(law):
+    """A descent on the 3° path with a large INS vertical-speed drift (0.3 m/s sd; on seed 4 the INS
+    γ reads 0.4° high): the laws engage on and hold the baro-inertial γ̂, so the true path stays
+    at the trim's γ within the vertical channel's error (held on the INS γ it would be 0.4° off)."""
+    from dlc.laws.dlc_front import inertial_estimator
+
+    ic = InitialConditions(altitude_m=600.0, speed_mps=95.0, gamma_deg=-3.0, gear_down=True)
+    cfg = sensor_config("typical", {"ins.vertical_drift_sd_mps": 0.3})
+    f = fly(ic, law, PilotInput(), 8.0, sensors=cfg, seed=4)
+    rec, t = f.record, f.record["t_s"]
+    gamma_trim = f.trim.gamma_rad
+    ins_err = np.degrees(np.mean(rec["gamma_sensed_rad"] - rec["gamma_rad"]))
+    assert ins_err > 0.2  # the drift is there in the INS γ
+    law_obj = f.laws[0]
+    sd_deg = math.degrees(math.sqrt(inertial_estimator(cfg, law_obj.dt_s).vs_error_var) / 95.0)
+    assert abs(math.degrees(law_obj.gamma0_rad - gamma_trim)) < max(2.0 * sd_deg, 0.1 * ins_err)
+    held = np.degrees(np.mean(rec["gamma_rad"][t > t[-1] - 3.0] - gamma_trim))
+    assert abs(held) < min(3.0 * sd_deg, 0.2 * ins_err)  # within the filter's error, a fifth of the drift's
 
 
 def test_mpc_kalman_measurement_noise_comes_from_the_sensor_set():
@@ -124,6 +147,8 @@ def test_sensor_failures_in_flight_are_held_counted_and_never_reach_a_surface():
     assert np.all(np.isfinite(rec["cmd_canard_rad"])) and np.all(np.isfinite(rec["cmd_elevator_rad"]))
     assert rec["lq_invalid_samples"][-1] > 0 and rec["autothrottle_invalid_samples"][-1] > 0  # ... held and counted
     assert rec["lq_vane_failed"][-1] == 1.0 and rec["lq_vane_failed"][0] == 0.0  # the stuck vane is detected
+    # the held barometric altitude is left out of the vertical channel (not taken as a level flight)
+    assert f.laws[0].front.inertial.vertical.invalid_count >= 2 * 120 - 2
     assert np.degrees(np.ptp(rec["gamma_rad"])) < 0.3  # and the flight goes on
 
 
