@@ -429,7 +429,10 @@ class Simulator:
         steady) state at 120 Hz: the aircraft is taken to have flown steadily at the
         trim before the law was engaged, so that the law captures its references from
         filtered values, never from one raw sample. The sensor streams advance
-        accordingly (the pilot and JSBSim do not: no simulated time passes)."""
+        accordingly (the pilot and JSBSim do not: no simulated time passes). In a climb
+        or descent the heights of those samples move with the trim's vertical speed (the
+        laws' baro-inertial vertical channel compares the barometric altitude with the INS
+        vertical speed), and a :class:`dlc.sensors.Sensors` restarts on the first of them."""
         obs = [law.observe for law in laws if callable(getattr(law, "observe", None))]
         hist = max([float(getattr(law, "engage_history_s", 0.0)) for law in laws] + [0.0])
         n = int(round(hist * BASE_RATE_HZ)) if obs else 0

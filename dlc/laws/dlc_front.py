@@ -18,7 +18,8 @@ Sensed signals (a sensor set with errors, ``sensors`` not exact):
   filtered γ, θ, α, q (never from one raw sample);
 * :meth:`DLCFrontEnd.signals` gives the law θ̂, γ̂ and α̂ over the ground from the
   rate-aided :class:`~dlc.laws.estimation.InertialEstimator` (gains from the set's
-  noise, ``control.dlqe``) and the wind's α from a
+  noise, ``control.dlqe``; ḣ̂ from its baro-inertial vertical channel, which also runs
+  before engage, so that γ₀ is taken without the INS vertical-speed drift) and the wind's α from a
   :class:`~dlc.laws.estimation.WindAlphaEstimator` (vane α at the c.g. minus the
   inertial α, the vane's extra lag matched, complementary-filtered).
 
