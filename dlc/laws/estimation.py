@@ -638,7 +638,8 @@ class InertialEstimator:
             self.vertical.reset(meas.vertical_speed_mps, meas.altitude_m)
         self.update(meas, predict=False)
 
-    def update(self, meas: Measurement, predict: bool = True, invalid: tuple[str, ...] = ()) -> tuple[float, float, float]:
+    def update(self, meas: Measurement, predict: bool = True,
+               invalid: tuple[str, ...] = ()) -> tuple[float, float, float]:
         """``(θ̂, γ̂, α̂_ground)`` [rad] after this sample. ``invalid``: fields the validity
         guard held this sample (a held barometric altitude or INS vertical speed is left
         out of the vertical channel's update, not taken as a constant)."""
