@@ -14,6 +14,9 @@ no JSBSim: scalar updates at the law's rate, filters designed with ``scipy.signa
   valid value of that field (held) and the field is counted and reported, so a
   law's integrators never take a NaN.
 * :func:`vane_alpha_at_cg` — removes the vane's lever-arm term q·l/V.
+* :class:`RateAidedFilter`, :class:`InertialEstimator` — rate-aided θ̂ and ḣ̂, and
+  :class:`BaroInertialFilter` (:func:`baro_inertial_design`) — the baro-inertial vertical
+  channel: the INS vertical-speed drift estimated from the barometric altitude.
 
 Filter design
 -------------
