@@ -49,8 +49,13 @@ SCEN_TESTS = ("tests/scenario_test.py", "tests/bad_input_scenario_test.py", "tes
 RUNNER_TESTS = ("tests/runner_test.py", "tests/results_test.py")
 CLI_TESTS = ("tests/bad_input_fly_test.py", "tests/bad_input_steps_test.py", "tests/bad_input_margins_test.py",
              "tests/bad_input_study_test.py", "tests/bad_input_disturbances_test.py", "tests/bad_input_bench_test.py",
-             "tests/cli_test.py")
+             "tests/bad_input_pilot_test.py", "tests/bad_input_robustness_test.py", "tests/cli_test.py")
 SCORE_TESTS = ("tests/scoring_test.py", "tests/scoring_geometry_test.py", "tests/report_test.py")
+SENSOR_TESTS = ("tests/sensors_test.py", "tests/estimation_test.py", "tests/sensed_laws_test.py")
+FAULT_TESTS = ("tests/monitor_test.py", "tests/allocation_test.py", "tests/reversion_test.py", "tests/faults_test.py")
+FG_TESTS = ("tests/geo_test.py", "tests/flightgear_test.py")
+RECORD_TESTS = ("tests/record_test.py", "tests/cli_test.py")
+STATS_TESTS = ("tests/stats_test.py", "tests/report_test.py")
 
 FAULTS = (
     # ---- resume keys
@@ -177,6 +182,67 @@ FAULTS = (
           what="a finite absurd law command (1e307 rad) reaches JSBSim"),
     Fault("pilot-invalid-silent", "dlc/sim.py", "        if self.pilot_invalid_count == 0:\n", "        if False:\n",
           CLI_TESTS, owner="hardening2", what="non-finite pilot input replaced without a warning"),
+    # ---- phase 3 (harden3): code added since phase 2 — sensors, estimation, surface faults, FlightGear,
+    #      real-time pacing, record formats, study statistics (written before any new test)
+    Fault("channel-hold-one-step-long", "dlc/sensors/channel.py", "        self.left = self.divisor\n",
+          "        self.left = self.divisor + 1\n", SENSOR_TESTS, owner="sensors",
+          what="a unit samples every divisor+1 steps (wrong sample-and-hold rate)"),
+    Fault("channel-wrap-unanchored", "dlc/sensors/channel.py", "            v = x + _wrap(v - x)",
+          "            v = _wrap(v)", SENSOR_TESTS, owner="sensors",
+          what="an angle output is wrapped to ±π, not kept within π of the input (ψ = 270° reads −90°)"),
+    Fault("channel-drift-not-stationary", "dlc/sensors/channel.py",
+          "self.drift_c = drift_sd * math.sqrt(max(1.0 - drift_phi * drift_phi, 0.0))", "self.drift_c = drift_sd",
+          SENSOR_TESTS, owner="sensors", what="Gauss-Markov drift driven without √(1 − φ²): its sd grows"),
+    Fault("guard-stale-held-values", "dlc/laws/estimation.py",
+          "            last.update(zip(GUARDED_FIELDS, self._last_tuple))\n", "            pass\n", SENSOR_TESTS,
+          owner="sensors", what="ValidityGuard holds the value from its reset, not the last valid sample"),
+    Fault("guard-inf-passes", "dlc/laws/estimation.py", "        if s - s == 0.0:", "        if s == s:",
+          SENSOR_TESTS, owner="sensors", what="ValidityGuard lets ±inf through (checks NaN only)"),
+    Fault("guarded-law-engages-raw", "dlc/laws/estimation.py", "                m = replace(m, **vals)\n",
+          "                pass\n", SENSOR_TESTS, owner="sensors",
+          what="GuardedLaw (auto-throttle, lateral) engages on the raw sample, not the filtered references"),
+    Fault("monitor-counter-up-only", "dlc/laws/monitor.py",
+          "        elif self.count > 0:\n            self.count -= 1\n", "        elif False:\n            self.count -= 1\n",
+          FAULT_TESTS, owner="faults", what="persistence counter never counts down: scattered misses add up"),
+    Fault("monitor-lost-signal-not-a-miss", "dlc/laws/monitor.py", "            miss = True\n",
+          "            miss = False\n", FAULT_TESTS, owner="faults",
+          what="a non-finite position measurement is not a miss (a lost sensor is never declared)"),
+    Fault("monitor-euler-model", "dlc/laws/monitor.py",
+          "self.a, self.b = k / (2.0 + k), (2.0 - k) / (2.0 + k)", "self.a, self.b = k / (2.0 + 2.0 * k), 1.0 / (1.0 + k)",
+          FAULT_TESTS, owner="faults", what="the actuator model's lag is backward Euler, not JSBSim's Tustin"),
+    Fault("alloc-error-watches-lift", "dlc/laws/allocation.py",
+          '"pitch_roll_error": float(max(abs(e[0]), abs(e[2])))', '"pitch_roll_error": float(max(abs(e[0]), abs(e[1])))',
+          FAULT_TESTS, owner="faults", what="the reversion watches the lift row instead of the roll row"),
+    Fault("reversion-nan-error-absorbed", "dlc/laws/reversion.py",
+          "err = pitch_roll_error_rad if math.isfinite(pitch_roll_error_rad) else math.inf",
+          "err = pitch_roll_error_rad if math.isfinite(pitch_roll_error_rad) else 0.0", FAULT_TESTS, owner="faults",
+          what="a non-finite allocation error counts as absorbed (never reverts)"),
+    Fault("geo-origin-one-iteration", "dlc/geo.py", "    for _ in range(20):\n", "    for _ in range(1):\n",
+          FG_TESTS, owner="flightgear", what="origin_for not iterated: radii at the target, not at the origin"),
+    Fault("fg-rudder-norm-elevon-travel", "aircraft/admire/Systems/admire-fcs.xml",
+          "<product><value>0.03333333333</value><property>fcs/rudder-pos-deg</property></product>",
+          "<product><value>0.0348189415</value><property>fcs/rudder-pos-deg</property></product>", FG_TESTS,
+          owner="flightgear", what="the packet's rudder normalised by the elevon travel (28.72°), not the rudder's (30°)"),
+    Fault("pacer-no-resync", "dlc/realtime.py",
+          "                self._t0_sim, self._t0_wall = t_s, now\n                self.resyncs += 1",
+          "                self.resyncs += 1", FG_TESTS, owner="flightgear",
+          what="after a long lag the pacer fast-forwards instead of restarting its schedule"),
+    Fault("pacer-overrun-ignores-factor", "dlc/realtime.py", "            if lag > 1.0 / (BASE_RATE_HZ * self.factor):",
+          "            if lag > 1.0 / BASE_RATE_HZ:", FG_TESTS, owner="flightgear",
+          what="an overrun is a 1/120 s wall lag whatever the real-time factor"),
+    Fault("record-npz-bool-as-float", "dlc/record.py",
+          "(np.asarray(v, dtype=bool) if v.dtype == bool else np.asarray(v, dtype=np.float32))",
+          "np.asarray(v, dtype=np.float32)", RECORD_TESTS, owner="record",
+          what="weight_on_wheels written as float32 in npz / Parquet"),
+    Fault("record-header-no-units", "dlc/record.py",
+          'out.append(k if (k.endswith("_" + u) and u != "-") else f"{k} [{u}]")', "out.append(k)", RECORD_TESTS,
+          owner="record", what="CSV header without the units of mach, pilot_*, weight_on_wheels"),
+    Fault("stats-counts-no-touchdown", "dlc/study/stats.py", "        if not td:\n            continue\n",
+          "        if False:\n            continue\n", STATS_TESTS, owner="study",
+          what="runs without a touchdown enter the σ CIs and the paired comparison"),
+    Fault("stats-unpaired-bootstrap", "dlc/study/stats.py", "stats.bootstrap((a, b), fn, paired=True",
+          "stats.bootstrap((a, b), fn, paired=False", STATS_TESTS, owner="study",
+          what="the paired comparison resamples the two laws' seeds independently"),
     # ---- held out: seeded after the new tests were written
     Fault("H-touchdown-heading-ignored", "dlc/study/scoring.py",
           'if "psi_rad" in rec else math.radians(geometry.heading_deg)', 'if "psi_rad" in rec else 0.0',

@@ -46,6 +46,35 @@ CASES = {
     "kmax_with_lq": (["--law", "lq", "--kmax", "3"], ["--kmax", "lq", "mpc"]),
     "horizon_with_conventional": (["--law", "conventional", "--horizon", "8"], ["--horizon", "conventional"]),
     "kmax_with_osqp": (["--law", "mpc-osqp", "--kmax", "3"], ["--kmax", "mpc-osqp"]),
+    # --flightgear / --realtime (the fgfs command is printed only once every input is checked)
+    "realtime_zero": (["--realtime", "0"], ["--realtime", "(0, 100]"]),
+    "realtime_negative": (["--realtime", "-1"], ["--realtime"]),
+    "realtime_inf": (["--realtime", "inf"], ["--realtime"]),
+    "realtime_nan": (["--realtime", "nan"], ["--realtime"]),
+    "realtime_above_100": (["--realtime", "101"], ["--realtime", "100"]),
+    "realtime_text": (["--realtime", "fast"], ["--realtime"]),
+    "flightgear_realtime_zero": (["--flightgear", "--realtime", "0"], ["--realtime"]),
+    "flightgear_port_privileged": (["--flightgear", "--flightgear-port", "80"], ["--flightgear-port", "1024"]),
+    "port_privileged": (["--flightgear-port", "80"], ["--flightgear-port", "1024"]),
+    # --fault SURFACE:KIND:TIME_S[:ANGLE_DEG]
+    "fault_empty": (["--fault", ""], ["--fault", "SURFACE:KIND:TIME_S"]),
+    "fault_one_field": (["--fault", "elevon-left-inner"], ["--fault", "SURFACE:KIND:TIME_S"]),
+    "fault_five_fields": (["--fault", "elevon-left-inner:stuck:20:1:2"], ["--fault", "SURFACE:KIND:TIME_S"]),
+    "fault_unknown_surface": (["--fault", "wing:stuck:20"], ["--fault", "surface", "canard-left"]),
+    "fault_unknown_kind": (["--fault", "elevon-left-inner:melted:20"], ["--fault", "kind", "stuck"]),
+    "fault_time_text": (["--fault", "elevon-left-inner:stuck:soon"], ["--fault", "TIME_S", "number"]),
+    "fault_time_negative": (["--fault", "elevon-left-inner:stuck:-5"], ["--fault", "time_s"]),
+    "fault_time_nan": (["--fault", "elevon-left-inner:stuck:nan"], ["--fault", "time_s"]),
+    "fault_time_inf": (["--fault", "elevon-left-inner:stuck:inf"], ["--fault", "time_s"]),
+    "fault_angle_for_stuck": (["--fault", "elevon-left-inner:stuck:20:5"], ["--fault", "angle_deg", "stuck-at"]),
+    "fault_two_on_one_surface": (["--fault", "elevon-left-inner:stuck:20", "--fault", "elevon-left-inner:floating:30"],
+                                 ["--fault", "more than one"]),
+    # other inputs
+    "seed_negative": (["--seed", "-1"], ["--seed"]),
+    "seed_huge": (["--seed", str(2**32)], ["--seed"]),
+    "sensors_unknown": (["--sensors", "perfect"], ["--sensors", "typical"]),
+    "record_hz_zero": (["--record-hz", "0"], ["--record-hz", "120"]),
+    "record_format_unknown": (["--record-format", "hdf5"], ["--record-format"]),
 }
 
 

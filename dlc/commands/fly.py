@@ -101,19 +101,20 @@ def _human(s: dict) -> str:
 
 
 def _view_options(args) -> dict:
-    """--flightgear / --realtime / --flightgear-port → port, airfield, pacer (prints the fgfs command)."""
+    """--flightgear / --realtime / --flightgear-port → port, airfield, pacer and the fgfs command
+    (``fgfs``, None without ``--flightgear``); ValueError for a bad port or factor (nothing printed)."""
     from dlc.flightgear import DEFAULT_PORT, fgfs_command_line
     from dlc.realtime import Pacer
     from dlc.study.runway import DEFAULT_AIRFIELD
 
-    port, airfield, factor = args.flightgear_port, None, args.realtime
+    port, airfield, factor, fgfs = args.flightgear_port, None, args.realtime, None
     if args.flightgear:
         port = DEFAULT_PORT if port is None else port
         airfield = DEFAULT_AIRFIELD
         factor = 1.0 if factor is None else factor
-        print("dlc fly: start FlightGear first (docs/flightgear.md), then this flight streams to it:\n  "
-              + fgfs_command_line(airfield, port), file=sys.stderr, flush=True)
-    return {"port": port, "airfield": airfield, "pacer": None if factor is None else Pacer(factor)}
+        fgfs = fgfs_command_line(airfield, port)
+    pacer = None if factor is None else Pacer(factor)
+    return {"port": port, "airfield": airfield, "pacer": pacer, "fgfs": fgfs}
 
 
 def _fault(text: str):
@@ -156,14 +157,19 @@ def run(args) -> int:
         raise ValueError(f"--duration-s must be in (0, 3600] s, got {args.duration_s}")
     if not 0 <= args.seed <= 2**32 - 1:
         raise ValueError(f"--seed must be in 0 … 4294967295, got {args.seed}")
-    if args.flightgear_port is not None and not 1 <= args.flightgear_port <= 65535:
-        raise ValueError(f"--flightgear-port must be in 1 … 65535, got {args.flightgear_port}")
+    if args.flightgear_port is not None and not 1024 <= args.flightgear_port <= 65535:
+        raise ValueError(f"--flightgear-port must be an integer in [1024, 65535], got {args.flightgear_port}")
     record_step(args.record_hz, "--record-hz")
     check_record_format(args.record_format)
     faults = [_fault(x) for x in args.fault]
+    if len({f.surface for f in faults}) < len(faults):
+        raise ValueError("--fault: more than one fault for one surface (one --fault per surface)")
+    view = _view_options(args)  # --realtime, --flightgear
     out = output_folder(args.out, "--out")  # before the flight, so that a bad folder fails at once
+    if view["fgfs"]:
+        print("dlc fly: start FlightGear first (docs/flightgear.md), then this flight streams to it:\n  "
+              + view["fgfs"], file=sys.stderr, flush=True)
     try:
-        view = _view_options(args)
         summary, _ = fly(law=args.law, faults=faults, duration_s=args.duration_s, out=out, surfaces=args.surfaces,
                          script=ApproachScript(gear_down=not args.gear_up), flightgear_port=view["port"],
                          plot=not args.no_plot, config=config, sensors=sensor_name(args), seed=args.seed,

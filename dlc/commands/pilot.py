@@ -30,7 +30,7 @@ def register(subparsers) -> None:
 
 
 def run(args) -> int:
-    from dlc.commands import check_law
+    from dlc.commands import check_law, output_folder
     from dlc.experiments.piloted import append_row, fly_piloted
     from dlc.pilot.inputs import JoystickInput, load_input_config
     from dlc.realtime import Pacer
@@ -41,6 +41,10 @@ def run(args) -> int:
         sc = load_scenario(args.scenario)
         cfg = load_input_config(args.input_config)
         pacer = Pacer(args.realtime)
+        if not 0 <= args.seed <= 2**32 - 1:
+            raise ValueError(f"--seed must be in 0 … 4294967295, got {args.seed}")
+        if str(args.out).strip() == "":  # the folder itself is checked once the inceptors are open
+            raise ValueError("--out: empty path; give a folder (e.g. --out out/study)")
         if args.flightgear_port is not None:
             from dlc.flightgear import fgfs_command_line
             from dlc.study.runway import RunwayGeometry
@@ -56,6 +60,12 @@ def run(args) -> int:
             src = KeyboardInput(cfg)
             status = src.status
     except (ValueError, RuntimeError, FileNotFoundError) as exc:
+        print(f"dlc pilot: error: {exc}", file=sys.stderr)
+        return 2
+    try:  # before the flight: a bad --out must not cost the pilot an approach
+        output_folder(args.out, "--out")
+    except ValueError as exc:
+        src.close()
         print(f"dlc pilot: error: {exc}", file=sys.stderr)
         return 2
     try:

@@ -35,7 +35,13 @@ def run(args) -> int:
     from dlc.study.robustness import markdown, run_campaign
 
     try:
-        out = output_folder(args.out + ("/quick" if args.quick else ""), "--out")
+        if args.scheduler is not None:  # before anything is written
+            from dlc.study.runner import probe_scheduler
+
+            probe_scheduler(args.scheduler)
+        out = output_folder(args.out, "--out")  # "" is refused here (not turned into "/quick")
+        if args.quick:
+            out = output_folder(out / "quick", "--out")
         workers = args.workers if args.workers is not None else (os.cpu_count() or 1)
         table = run_campaign(out, quick=args.quick, workers=workers, scheduler=args.scheduler,
                              seeds=range(1, args.seeds + 1) if args.seeds else None,
