@@ -342,3 +342,31 @@ def test_sensed_table_exact_and_thesis_columns_repeat_the_exact_tables():
     assert row[4] == f"LQ {m.group(2)}, MPC {m.group(4)}" and row[5] == f"LQ {m.group(6)}, MPC {m.group(8)}"
     row = _cells("| LQ disk margin with the INS delay (+ loop sample-hold) |")
     assert row[4] == "±7.06 dB / 42.2°" and "**±7.06 dB / 42.2°**" in README and row[5] == "±5.35 dB / 33.26°"
+
+
+def test_buildup_reference_values_quoted_in_the_readme():
+    """"(BUILDUP §12: 6.493°, 1.348°, 9.96 kN; the 0.02° is ...)" and "(BUILDUP: +1.007)" are
+    docs/BUILDUP.md's values; the 0.02° is their difference to the pinned 6.475°."""
+    buildup = (DOCS / "BUILDUP.md").read_text()
+    assert "(BUILDUP §12: 6.493°, 1.348°, 9.96 kN; the 0.02° is" in README
+    assert "| canard 0 | 6.493 deg | 0 | +1.348 deg | 0.0975 | 9.96 kN |" in buildup
+    assert "eigenvalues +1.007 and" in buildup and "(BUILDUP: +1.007)" in README
+    pin(6.493 - 6.475, "0.02", "the 0.02° is JSBSim's gravity")
+    assert "9.78 m/s² with Earth rotation, against ADMIRE's 9.81" in README
+
+
+def test_disturbance_setup_pins():
+    """"3 seeds, 60 s at 600 m / 95 m/s" (Table 5.4 runs) and "Vertical wind step 0 → 3 m/s down"."""
+    from dlc.commands.study import DISTURBANCE_SCENARIOS
+    from dlc.study.scenario import load_scenario
+
+    assert "3 seeds, 60 s at 600 m /\n95 m/s" in README and "Vertical wind step 0 → 3 m/s down" in README
+    for name in ("steady_turbulence_very_light", "steady_turbulence_light"):
+        sc = load_scenario(name)
+        assert name in DISTURBANCE_SCENARIOS
+        assert tuple(sc.seeds) == (1, 2, 3) and sc.duration_s == 60.0
+        assert (sc.initial.altitude_m, sc.initial.speed_mps) == (600.0, 95.0)
+    assert load_scenario("steady_turbulence_very_light").turbulence.level == "very_light"
+    assert load_scenario("steady_turbulence_light").turbulence.level == "light"
+    w = load_scenario("wind_step_vertical").wind
+    assert w.vertical_mps == 3.0 and w.speed_mps == 0.0 and w.crosswind_mps == 0.0  # downward positive (digest §8)
