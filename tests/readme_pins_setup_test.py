@@ -370,3 +370,15 @@ def test_disturbance_setup_pins():
     assert load_scenario("steady_turbulence_light").turbulence.level == "light"
     w = load_scenario("wind_step_vertical").wind
     assert w.vertical_mps == 3.0 and w.speed_mps == 0.0 and w.crosswind_mps == 0.0  # downward positive (digest §8)
+
+
+@pytest.mark.slow
+def test_exact_still_air_canard_rate_pins(capsys):
+    """The sensed table's "exact signals" cell of the still-air row, "0.00 / 0.17 °/s" (LQ / MPC):
+    `python tests/bench/sensors_still_air.py --law LAW --set ideal` (no noise: any seed)."""
+    from readme_pins_test import _still_air_canard_rms
+
+    cell = _cells("| still air, hands off: canard rate RMS (seeds 1–3) |")[4]
+    lq_txt, mpc_txt = cell.rstrip(" °/s").split(" / ")
+    pin(_still_air_canard_rms("lq", 1, capsys, "ideal"), lq_txt, "")
+    pin(_still_air_canard_rms("mpc", 1, capsys, "ideal"), mpc_txt, "")
