@@ -4,8 +4,9 @@ study's set-up (seeds, distances, flare), the robustness campaign's size, the Fa
 benchmark's set-up, and the cross-references inside the README (a number quoted twice must be
 the same number). Same rule as ``tests/readme_pins_test.py``: the printed string must be in the
 README (or the doc named) and the value must round to it. Expected values come from an
-independent source where there is one (pyproj's geodesic for the runway, WGS-84's rotation
-rate for gravity, unit conversion for the elevation, the thesis digest for thesis numbers)."""
+independent source where there is one (WGS-84's rotation rate for gravity, the geometry by
+hand for the start distance, the thesis digest for thesis numbers). The runway's coordinates
+are tested against their source in tests/geo_test.py."""
 
 from __future__ import annotations
 
@@ -150,25 +151,6 @@ def test_pilot_keys_pin():
         os.close(master)
 
 
-def test_essp_runway_pins():
-    """docs/flightgear.md's threshold: the AIP's ARP 58°35′10″N 016°14′47″E moved 850 m on
-    270.9° (the reverse of "090.9° GEO 850 m from THR 09") on pyproj's WGS-84 geodesic;
-    elevation 32 ft; the default airfield is that point."""
-    pyproj = pytest.importorskip("pyproj")
-    from dlc.study.runway import DEFAULT_AIRFIELD as AF
-
-    lon, lat, _ = pyproj.Geod(ellps="WGS84").fwd(16 + 14 / 60 + 47 / 3600, 58 + 35 / 60 + 10 / 3600, 270.9, 850.0)
-    row = "| threshold latitude / longitude | 58.58623° N, 16.23178° E |"
-    pin_doc("flightgear.md", lat, "58.58623", row)
-    pin_doc("flightgear.md", lon, "16.23178", row)
-    pin_doc("flightgear.md", 32 * 0.3048, "9.8", "| elevation | 9.8 m | aerodrome elevation 32 ft")
-    assert (AF.airport, AF.runway_id) == ("ESSP", "09") and "(ESSP 09)" in README
-    assert (AF.latitude_deg, AF.longitude_deg, AF.elevation_m) == (58.58623, 16.23178, 9.8)
-    assert (AF.heading_deg, AF.length_m, AF.width_m) == (90.9, 2200.0, 45.0)
-    assert "| true heading | 090.9° |" in (DOCS / "flightgear.md").read_text()
-    assert "| length × width | 2200 m × 45 m |" in (DOCS / "flightgear.md").read_text()
-
-
 def test_essp_study_geometry_pins():
     """docs/flightgear.md: landing_essp09 starts "11.26 km before the aim point, 590 m above the runway";
     the scripted approach's start "11.93 km before the aim point" (level 5 s and a 4 s capture at
@@ -179,6 +161,8 @@ def test_essp_study_geometry_pins():
 
     sc = load_scenario("landing_essp09")
     g = RunwayGeometry.from_scenario(sc)
+    assert (DEFAULT_AIRFIELD.airport, DEFAULT_AIRFIELD.runway_id) == ("ESSP", "09") and "(ESSP 09)" in README
+    assert (sc.runway.airport, sc.runway.runway_id) == ("ESSP", "09")
     ctx = "(start 11.26 km before the aim point, 590 m above the runway)"
     pin_doc("flightgear.md", g.start_distance_m / 1000.0, "11.26", ctx)
     pin_doc("flightgear.md", sc.initial.altitude_m - sc.runway.elevation_m, "590", ctx)
