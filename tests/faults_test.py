@@ -21,30 +21,15 @@ from dlc import properties as P  # noqa: E402
 from dlc.airframe import fcs  # noqa: E402
 from dlc.faults import Fault, FaultInjector, clear_faults  # noqa: E402
 
-FT = 0.3048
-RATE_HZ = 120
-TRIM_ALPHA_DEG = 6.49
-TRIM_ELEVATOR_DEG = 1.348
-TRIM_THROTTLE = 0.0975
+from jsbsim_approach import FT, RATE_HZ, TRIM_ELEVATOR_DEG, TRIM_THROTTLE, approach_fdm, run_props  # noqa: E402, F401
+
 ELEVONS = ("elevon-left-inner", "elevon-left-outer", "elevon-right-inner", "elevon-right-outer")
 
 
 def _engaged(root: Path | None = None):
     """Approach trim (600 m, 95 m/s, gear up, canard 0), pitch, lateral and throttle
     held by the external interface (the bare airframe: the surfaces do what we say)."""
-    f = jsbsim.FGFDMExec(str(root or paths.jsbsim_root()), None)
-    f.set_debug_level(0)
-    assert f.load_model("admire")
-    f.set_dt(1.0 / RATE_HZ)
-    for k, v in ((P.IC_H_SL_FT, 600.0 / FT), (P.IC_VT_FPS, 95.0 / FT), (P.IC_ALPHA_DEG, TRIM_ALPHA_DEG),
-                 (P.IC_GAMMA_DEG, 0.0), (P.GEAR_CMD_NORM, 0.0), (P.GEAR_POS, 0.0), (P.THROTTLE_CMD_NORM, TRIM_THROTTLE),
-                 (P.EXT_PITCH_ENGAGE, 1.0), (P.EXT_LATERAL_ENGAGE, 1.0), (P.EXT_THROTTLE_ENGAGE, 1.0),
-                 (P.EXT_CANARD_CMD_DEG, 0.0), (P.EXT_ELEVATOR_CMD_DEG, TRIM_ELEVATOR_DEG),
-                 (P.EXT_AILERON_CMD_DEG, 0.0), (P.EXT_RUDDER_CMD_DEG, 0.0), (P.EXT_THROTTLE_CMD_NORM, TRIM_THROTTLE)):
-        f[k.name] = v
-    f.run_ic()
-    f[P.SET_RUNNING.name] = -1
-    return f
+    return approach_fdm(root, all_axes=True)
 
 
 class _Sim:
@@ -57,15 +42,7 @@ class _Sim:
         self.f[prop.name] = value
 
 
-def _run(f, seconds: float, props: dict, each=None) -> dict:
-    out = {k: [] for k in props}
-    for _ in range(int(round(seconds * RATE_HZ))):
-        if each is not None:
-            each(f)
-        f.run()
-        for k, p in props.items():
-            out[k].append(f[p])
-    return {k: np.asarray(v) for k, v in out.items()}
+_run = run_props
 
 
 def _pos(n):

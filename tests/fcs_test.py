@@ -24,12 +24,8 @@ from dlc import paths  # noqa: E402
 from dlc import properties as P  # noqa: E402
 from dlc.airframe import fcs  # noqa: E402
 
-FT = 0.3048
-RATE_HZ = 120
-#: approach trim, gear up, canard 0 (BUILDUP.md §12)
-TRIM_ALPHA_DEG = 6.49
-TRIM_ELEVATOR_DEG = 1.348
-TRIM_THROTTLE = 0.0975
+from jsbsim_approach import (FT, RATE_HZ, TRIM_ALPHA_DEG, TRIM_ELEVATOR_DEG, TRIM_THROTTLE,  # noqa: E402
+                             approach_fdm, run_props)
 
 
 def _root() -> Path:
@@ -40,22 +36,7 @@ def _fdm(throttle: float = TRIM_THROTTLE, alpha_offset_deg: float = 0.0, hand_ov
     """The aircraft at the approach trim, conventional law flying from 0.1 s, returned
     once the hand-back fade is over (``hand_over=False``: the trim surfaces stay held
     by the external interface; ``settle=False``: returned right at the hand-back)."""
-    f = jsbsim.FGFDMExec(str(_root()), None)
-    f.set_debug_level(0)
-    assert f.load_model("admire")
-    f.set_dt(1.0 / RATE_HZ)
-    f[P.IC_H_SL_FT.name] = 600.0 / FT
-    f[P.IC_VT_FPS.name] = 95.0 / FT
-    f[P.IC_ALPHA_DEG.name] = TRIM_ALPHA_DEG + alpha_offset_deg
-    f[P.IC_GAMMA_DEG.name] = 0.0
-    f[P.GEAR_CMD_NORM.name] = 0.0
-    f[P.GEAR_POS.name] = 0.0
-    f[P.THROTTLE_CMD_NORM.name] = throttle
-    f[P.EXT_PITCH_ENGAGE.name] = 1.0
-    f[P.EXT_CANARD_CMD_DEG.name] = 0.0
-    f[P.EXT_ELEVATOR_CMD_DEG.name] = TRIM_ELEVATOR_DEG
-    f.run_ic()
-    f[P.SET_RUNNING.name] = -1
+    f = approach_fdm(throttle=throttle, alpha_offset_deg=alpha_offset_deg)
     if hand_over:
         for _ in range(12):
             f.run()
@@ -66,13 +47,7 @@ def _fdm(throttle: float = TRIM_THROTTLE, alpha_offset_deg: float = 0.0, hand_ov
     return f
 
 
-def _run(f, seconds: float, props: dict) -> dict:
-    out = {k: [] for k in props}
-    for _ in range(int(round(seconds * RATE_HZ))):
-        f.run()
-        for k, p in props.items():
-            out[k].append(f[p])
-    return {k: np.asarray(v) for k, v in out.items()}
+_run = run_props
 
 
 # --------------------------------------------------------------------------- generator
