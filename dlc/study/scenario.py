@@ -435,6 +435,32 @@ def _rng_text(path: str, meta) -> str:
     return f" in {lo} … {hi}{u}"
 
 
+def _table_kwargs(table: Any, fields: dict, path: str, special: dict | None = None) -> dict:
+    """The checked values of a TOML table ``[path]`` whose keys are ``fields`` (name →
+    dataclass field): ValueError for a scalar in place of the table, an unknown key, a
+    wrong type or an out-of-range value (:func:`_check_value`); ``special[key](value)``
+    converts a key that is not a plain ranged field."""
+    if not isinstance(table, dict):
+        raise ValueError(f"[{path}]: expected a table, got {_short(table)} (write it as a [{path}] section)")
+    unknown = sorted(set(table) - set(fields), key=str)
+    if unknown:
+        raise ValueError(f"{path}: unknown key(s) {', '.join(map(_short, unknown))}; allowed keys: {', '.join(fields)}")
+    special = special or {}
+    return {k: special[k](v) if k in special else _check_value(f"{path}.{k}", fields[k], v) for k, v in table.items()}
+
+
+def _laws(v: Any) -> tuple:
+    if not isinstance(v, list) or not all(isinstance(x, str) for x in v):
+        raise ValueError(f"scenario.laws: expected a list of names from {', '.join(KNOWN_LAWS)}")
+    return tuple(v)
+
+
+def _seeds(v: Any) -> tuple:
+    if not isinstance(v, list):
+        raise ValueError("scenario.seeds: expected a list of integers 0 … 2147483647")
+    return tuple(v)  # each seed is checked by Scenario
+
+
 def build_section(cls: type, table: Any, path: str):
     """Build the dataclass ``cls`` from a TOML table, rejecting unknown keys.
 
@@ -444,13 +470,7 @@ def build_section(cls: type, table: Any, path: str):
         Unknown key, wrong type or out-of-range value; the message names the
         key path (``path.key``) and the allowed range or choices.
     """
-    if not isinstance(table, dict):
-        raise ValueError(f"[{path}]: expected a table, got {_short(table)} (write it as a [{path}] section)")
-    fields = {f.name: f for f in dataclasses.fields(cls)}
-    unknown = sorted(set(table) - set(fields))
-    if unknown:
-        raise ValueError(f"{path}: unknown key(s) {', '.join(map(_short, unknown))}; allowed keys: {', '.join(fields)}")
-    kwargs = {k: _check_value(f"{path}.{k}", fields[k], v) for k, v in table.items()}
+    kwargs = _table_kwargs(table, {f.name: f for f in dataclasses.fields(cls)}, path)
     try:
         return cls(**kwargs)
     except ValueError as exc:
@@ -480,27 +500,9 @@ def scenario_from_dict(data: dict, name: str = "scenario") -> Scenario:
         raise ValueError(
             f"unknown table(s) {', '.join(map(_short, unknown))}; allowed tables: scenario, {', '.join(SECTIONS)}, sensors"
         )
-    top = data.get("scenario", {})
-    if not isinstance(top, dict):
-        raise ValueError(f"[scenario]: expected a table, got {_short(top)} (write it as a [scenario] section)")
     top_fields = {f.name: f for f in dataclasses.fields(Scenario) if f.name not in SECTIONS and f.name != "sensors"}
-    bad = sorted(set(top) - set(top_fields), key=str)
-    if bad:
-        raise ValueError(
-            f"scenario: unknown key(s) {', '.join(map(_short, bad))}; allowed keys: {', '.join(top_fields)}"
-        )
-    kwargs: dict[str, Any] = {"name": name}
-    for k, v in top.items():
-        if k == "laws":
-            if not isinstance(v, list) or not all(isinstance(x, str) for x in v):
-                raise ValueError(f"scenario.laws: expected a list of names from {', '.join(KNOWN_LAWS)}")
-            kwargs[k] = tuple(v)
-        elif k == "seeds":
-            if not isinstance(v, list):
-                raise ValueError("scenario.seeds: expected a list of integers 0 … 2147483647")
-            kwargs[k] = tuple(v)
-        else:
-            kwargs[k] = _check_value(f"scenario.{k}", top_fields[k], v)
+    kwargs: dict[str, Any] = {"name": name, **_table_kwargs(data.get("scenario", {}), top_fields, "scenario",
+                                                            {"laws": _laws, "seeds": _seeds})}
     for sec, cls in SECTIONS.items():
         if sec in data:
             kwargs[sec] = build_section(cls, data[sec], sec)
