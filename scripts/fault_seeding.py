@@ -51,11 +51,13 @@ CLI_TESTS = ("tests/bad_input_fly_test.py", "tests/bad_input_steps_test.py", "te
              "tests/bad_input_study_test.py", "tests/bad_input_disturbances_test.py", "tests/bad_input_bench_test.py",
              "tests/bad_input_pilot_test.py", "tests/bad_input_robustness_test.py", "tests/cli_test.py")
 SCORE_TESTS = ("tests/scoring_test.py", "tests/scoring_geometry_test.py", "tests/report_test.py")
-SENSOR_TESTS = ("tests/sensors_test.py", "tests/estimation_test.py", "tests/sensed_laws_test.py")
-FAULT_TESTS = ("tests/monitor_test.py", "tests/allocation_test.py", "tests/reversion_test.py", "tests/faults_test.py")
-FG_TESTS = ("tests/geo_test.py", "tests/flightgear_test.py")
-RECORD_TESTS = ("tests/record_test.py", "tests/cli_test.py")
-STATS_TESTS = ("tests/stats_test.py", "tests/report_test.py")
+SENSOR_TESTS = ("tests/sensors_test.py", "tests/estimation_test.py", "tests/sensed_laws_test.py",
+                "tests/channel_guard_test.py")
+FAULT_TESTS = ("tests/monitor_test.py", "tests/allocation_test.py", "tests/reversion_test.py", "tests/faults_test.py",
+               "tests/monitor_wiring_test.py")
+FG_TESTS = ("tests/geo_test.py", "tests/flightgear_test.py", "tests/view_wiring_test.py")
+RECORD_TESTS = ("tests/record_test.py", "tests/cli_test.py", "tests/record_stats_wiring_test.py")
+STATS_TESTS = ("tests/stats_test.py", "tests/report_test.py", "tests/record_stats_wiring_test.py")
 
 FAULTS = (
     # ---- resume keys
