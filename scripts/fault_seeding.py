@@ -182,7 +182,7 @@ FAULTS = (
           "                    if v is not None and not -CMD_LIMIT <= v <= CMD_LIMIT:  # NaN fails too",
           "                    if v is not None and not math.isfinite(v):", CLI_TESTS, owner="hardening2",
           what="a finite absurd law command (1e307 rad) reaches JSBSim"),
-    Fault("pilot-invalid-silent", "dlc/sim.py", "        if self.pilot_invalid_count == 0:\n", "        if False:\n",
+    Fault("pilot-invalid-silent", "dlc/pilot/inceptors.py", "        if self.invalid_count == 0:\n", "        if False:\n",
           CLI_TESTS, owner="hardening2", what="non-finite pilot input replaced without a warning"),
     # ---- phase 3 (harden3): code added since phase 2 — sensors, estimation, surface faults, FlightGear,
     #      real-time pacing, record formats, study statistics (written before any new test)
