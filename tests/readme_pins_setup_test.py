@@ -366,3 +366,11 @@ def test_exact_still_air_canard_rate_pins(capsys):
     lq_txt, mpc_txt = cell.rstrip(" °/s").split(" / ")
     pin(_still_air_canard_rms("lq", 1, capsys, "ideal"), lq_txt, "")
     pin(_still_air_canard_rms("mpc", 1, capsys, "ideal"), mpc_txt, "")
+
+
+def test_python_version_pin():
+    """README "Python ≥ 3.10" = pyproject's requires-python."""
+    import tomllib
+
+    meta = tomllib.loads((DOCS.parent / "pyproject.toml").read_text())["project"]
+    assert "Python ≥ 3.10" in README and meta["requires-python"].replace(" ", "") == ">=3.10"
