@@ -291,6 +291,8 @@ def main(argv=None) -> int:
     ap.add_argument("--only", help="comma-separated fault ids")
     ap.add_argument("--held-out", action="store_true", help="only the held-out faults")
     ap.add_argument("--json", action="store_true")
+    ap.add_argument("--timeout-s", type=float, default=300.0,
+                    help="per pytest run (default 300; a shared, loaded machine may need more)")
     ap.add_argument("--before", metavar="REV",
                     help="score the suite as it was: delete the test files that did not exist at git revision REV")
     args = ap.parse_args(argv)
@@ -306,7 +308,7 @@ def main(argv=None) -> int:
                 if f"tests/{t.name}" not in old:
                     t.unlink()
         for tests in dict.fromkeys(f.tests for f in faults):
-            rc, dt, tail = _run_tests(tree, tests)
+            rc, dt, tail = _run_tests(tree, tests, args.timeout_s)
             if rc != 0:
                 print(f"baseline fails for {tests}: {tail}", file=sys.stderr)
                 return 2
@@ -321,7 +323,7 @@ def main(argv=None) -> int:
                 continue
             path.write_text(text.replace(f.old, f.new))
             try:
-                rc, dt, tail = _run_tests(tree, f.tests)
+                rc, dt, tail = _run_tests(tree, f.tests, args.timeout_s)
             finally:
                 path.write_text(text)
             status = "caught" if rc != 0 else "survived"
