@@ -326,7 +326,7 @@ def main(argv=None) -> int:
                 rc, dt, tail = _run_tests(tree, f.tests, args.timeout_s)
             finally:
                 path.write_text(text)
-            status = "caught" if rc != 0 else "survived"
+            status = "timeout" if rc == -1 else "caught" if rc != 0 else "survived"  # a timeout is not a catch
             results.append({"id": f.id, "status": status, "owner": f.owner, "file": f.file, "what": f.what,
                             "held_out": f.held_out,
                             "seconds": round(dt, 1), "pytest": tail})
@@ -343,6 +343,9 @@ def main(argv=None) -> int:
         for r in applied:
             if r["status"] == "survived":
                 print(f"  survived: {r['id']} ({r['owner']}): {r['what']}")
+        for r in results:
+            if r["status"] not in ("caught", "survived"):
+                print(f"  {r['status']}: {r['id']}")
     return 0
 
 
