@@ -154,7 +154,7 @@ def test_pilot_keys_pin():
 def test_essp_study_geometry_pins():
     """docs/flightgear.md: landing_essp09 starts "11.26 km before the aim point, 590 m above the runway";
     the scripted approach's start "11.93 km before the aim point" (level 5 s and a 4 s capture at
-    95 m/s, then 3° down from 600 m to the runway at 9.8 m: 855 m + 580.3 m / tan 3°)."""
+    95 m/s, then 3° down from 600 m to the runway: 855 m + 580 m / tan 3°)."""
     from dlc.experiments.approach import ApproachScript, script_geometry
     from dlc.study.runway import DEFAULT_AIRFIELD, RunwayGeometry
     from dlc.study.scenario import load_scenario
@@ -167,7 +167,8 @@ def test_essp_study_geometry_pins():
     pin_doc("flightgear.md", g.start_distance_m / 1000.0, "11.26", ctx)
     pin_doc("flightgear.md", sc.initial.altitude_m - sc.runway.elevation_m, "590", ctx)
     d = script_geometry(ApproachScript(), DEFAULT_AIRFIELD).start_distance_m
-    by_hand = 95.0 * 9.0 + (600.0 - 9.8 - 95.0 * 4.0 * math.sin(math.radians(1.5))) / math.tan(math.radians(3.0))
+    h_m = 600.0 - DEFAULT_AIRFIELD.elevation_m - 95.0 * 4.0 * math.sin(math.radians(1.5))  # after the capture
+    by_hand = 95.0 * 9.0 + h_m / math.tan(math.radians(3.0))
     assert d == pytest.approx(by_hand, abs=0.01)
     pin_doc("flightgear.md", d / 1000.0, "11.93", "the start 11.93 km before the aim point")
 
