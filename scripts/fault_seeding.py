@@ -49,8 +49,15 @@ SCEN_TESTS = ("tests/scenario_test.py", "tests/bad_input_scenario_test.py", "tes
 RUNNER_TESTS = ("tests/runner_test.py", "tests/results_test.py")
 CLI_TESTS = ("tests/bad_input_fly_test.py", "tests/bad_input_steps_test.py", "tests/bad_input_margins_test.py",
              "tests/bad_input_study_test.py", "tests/bad_input_disturbances_test.py", "tests/bad_input_bench_test.py",
-             "tests/cli_test.py")
+             "tests/bad_input_pilot_test.py", "tests/bad_input_robustness_test.py", "tests/cli_test.py")
 SCORE_TESTS = ("tests/scoring_test.py", "tests/scoring_geometry_test.py", "tests/report_test.py")
+SENSOR_TESTS = ("tests/sensors_test.py", "tests/estimation_test.py", "tests/sensed_laws_test.py",
+                "tests/channel_guard_test.py")
+FAULT_TESTS = ("tests/monitor_test.py", "tests/allocation_test.py", "tests/reversion_test.py", "tests/faults_test.py",
+               "tests/monitor_wiring_test.py")
+FG_TESTS = ("tests/geo_test.py", "tests/flightgear_test.py", "tests/view_wiring_test.py")
+RECORD_TESTS = ("tests/record_test.py", "tests/cli_test.py", "tests/record_stats_wiring_test.py")
+STATS_TESTS = ("tests/stats_test.py", "tests/report_test.py", "tests/record_stats_wiring_test.py")
 
 FAULTS = (
     # ---- resume keys
@@ -120,12 +127,12 @@ FAULTS = (
     Fault("mpc-no-warm-start-shift", "dlc/laws/mpc.py", "ur, shift=True)", "ur, shift=False)", LAW_TESTS,
           owner="laws (other helper)", what="MPC: warm start not shifted"),
     Fault("mpc-alpha-trim-window-1", "dlc/laws/mpc.py",
-          'DLCFrontEnd(self.config.stick, self.config.trim_alpha_window, self.config.limits, "MPC")',
-          'DLCFrontEnd(self.config.stick, 1, self.config.limits, "MPC")', LAW_TESTS, owner="laws (other helper)",
+          'DLCFrontEnd(self.config.stick, self.config.trim_alpha_window, self.config.limits, "MPC",',
+          'DLCFrontEnd(self.config.stick, 1, self.config.limits, "MPC",', LAW_TESTS, owner="laws (other helper)",
           what="MPC: α_trim window ignored"),
     Fault("lq-alpha-trim-window-1", "dlc/laws/lq.py",
-          'DLCFrontEnd(self.config.stick, self.config.trim_alpha_window, self.config.limits, "LQ")',
-          'DLCFrontEnd(self.config.stick, 1, self.config.limits, "LQ")', LAW_TESTS, owner="laws (other helper)",
+          'DLCFrontEnd(self.config.stick, self.config.trim_alpha_window, self.config.limits, "LQ",',
+          'DLCFrontEnd(self.config.stick, 1, self.config.limits, "LQ",', LAW_TESTS, owner="laws (other helper)",
           what="LQ: α_trim window ignored"),
     Fault("mpc-shifted-plan-index", "dlc/laws/mpc.py", "u = self._plan[self._plan_next].copy()",
           "u = self._plan[0].copy()", LAW_TESTS, owner="laws (other helper)",
@@ -175,8 +182,69 @@ FAULTS = (
           "                    if v is not None and not -CMD_LIMIT <= v <= CMD_LIMIT:  # NaN fails too",
           "                    if v is not None and not math.isfinite(v):", CLI_TESTS, owner="hardening2",
           what="a finite absurd law command (1e307 rad) reaches JSBSim"),
-    Fault("pilot-invalid-silent", "dlc/sim.py", "        if self.pilot_invalid_count == 0:\n", "        if False:\n",
+    Fault("pilot-invalid-silent", "dlc/pilot/inceptors.py", "        if self.invalid_count == 0:\n", "        if False:\n",
           CLI_TESTS, owner="hardening2", what="non-finite pilot input replaced without a warning"),
+    # ---- phase 3 (harden3): code added since phase 2 — sensors, estimation, surface faults, FlightGear,
+    #      real-time pacing, record formats, study statistics (written before any new test)
+    Fault("channel-hold-one-step-long", "dlc/sensors/channel.py", "        self.left = self.divisor\n",
+          "        self.left = self.divisor + 1\n", SENSOR_TESTS, owner="sensors",
+          what="a unit samples every divisor+1 steps (wrong sample-and-hold rate)"),
+    Fault("channel-wrap-unanchored", "dlc/sensors/channel.py", "            v = x + _wrap(v - x)",
+          "            v = _wrap(v)", SENSOR_TESTS, owner="sensors",
+          what="an angle output is wrapped to ±π, not kept within π of the input (ψ = 270° reads −90°)"),
+    Fault("channel-drift-not-stationary", "dlc/sensors/channel.py",
+          "self.drift_c = drift_sd * math.sqrt(max(1.0 - drift_phi * drift_phi, 0.0))", "self.drift_c = drift_sd",
+          SENSOR_TESTS, owner="sensors", what="Gauss-Markov drift driven without √(1 − φ²): its sd grows"),
+    Fault("guard-stale-held-values", "dlc/laws/estimation.py",
+          "            last.update(zip(GUARDED_FIELDS, self._last_tuple))\n", "            pass\n", SENSOR_TESTS,
+          owner="sensors", what="ValidityGuard holds the value from its reset, not the last valid sample"),
+    Fault("guard-inf-passes", "dlc/laws/estimation.py", "        if s - s == 0.0:", "        if s == s:",
+          SENSOR_TESTS, owner="sensors", what="ValidityGuard lets ±inf through (checks NaN only)"),
+    Fault("guarded-law-engages-raw", "dlc/laws/estimation.py", "                m = replace(m, **vals)\n",
+          "                pass\n", SENSOR_TESTS, owner="sensors",
+          what="GuardedLaw (auto-throttle, lateral) engages on the raw sample, not the filtered references"),
+    Fault("monitor-counter-up-only", "dlc/laws/monitor.py",
+          "        elif self.count > 0:\n            self.count -= 1\n", "        elif False:\n            self.count -= 1\n",
+          FAULT_TESTS, owner="faults", what="persistence counter never counts down: scattered misses add up"),
+    Fault("monitor-lost-signal-not-a-miss", "dlc/laws/monitor.py", "            miss = True\n",
+          "            miss = False\n", FAULT_TESTS, owner="faults",
+          what="a non-finite position measurement is not a miss (a lost sensor is never declared)"),
+    Fault("monitor-euler-model", "dlc/laws/monitor.py",
+          "self.a, self.b = k / (2.0 + k), (2.0 - k) / (2.0 + k)", "self.a, self.b = k / (2.0 + 2.0 * k), 1.0 / (1.0 + k)",
+          FAULT_TESTS, owner="faults", what="the actuator model's lag is backward Euler, not JSBSim's Tustin"),
+    Fault("alloc-error-watches-lift", "dlc/laws/allocation.py",
+          '"pitch_roll_error": float(max(abs(e[0]), abs(e[2])))', '"pitch_roll_error": float(max(abs(e[0]), abs(e[1])))',
+          FAULT_TESTS, owner="faults", what="the reversion watches the lift row instead of the roll row"),
+    Fault("reversion-nan-error-absorbed", "dlc/laws/reversion.py",
+          "err = pitch_roll_error_rad if math.isfinite(pitch_roll_error_rad) else math.inf",
+          "err = pitch_roll_error_rad if math.isfinite(pitch_roll_error_rad) else 0.0", FAULT_TESTS, owner="faults",
+          what="a non-finite allocation error counts as absorbed (never reverts)"),
+    Fault("geo-origin-one-iteration", "dlc/geo.py", "    for _ in range(20):\n", "    for _ in range(1):\n",
+          FG_TESTS, owner="flightgear", what="origin_for not iterated: radii at the target, not at the origin"),
+    Fault("fg-rudder-norm-elevon-travel", "aircraft/admire/Systems/admire-fcs.xml",
+          "<product><value>0.03333333333</value><property>fcs/rudder-pos-deg</property></product>",
+          "<product><value>0.0348189415</value><property>fcs/rudder-pos-deg</property></product>", FG_TESTS,
+          owner="flightgear", what="the packet's rudder normalised by the elevon travel (28.72°), not the rudder's (30°)"),
+    Fault("pacer-no-resync", "dlc/realtime.py",
+          "                self._t0_sim, self._t0_wall = t_s, now\n                self.resyncs += 1",
+          "                self.resyncs += 1", FG_TESTS, owner="flightgear",
+          what="after a long lag the pacer fast-forwards instead of restarting its schedule"),
+    Fault("pacer-overrun-ignores-factor", "dlc/realtime.py", "            if lag > 1.0 / (BASE_RATE_HZ * self.factor):",
+          "            if lag > 1.0 / BASE_RATE_HZ:", FG_TESTS, owner="flightgear",
+          what="an overrun is a 1/120 s wall lag whatever the real-time factor"),
+    Fault("record-npz-bool-as-float", "dlc/record.py",
+          "(np.asarray(v, dtype=bool) if v.dtype == bool else np.asarray(v, dtype=np.float32))",
+          "np.asarray(v, dtype=np.float32)", RECORD_TESTS, owner="record",
+          what="weight_on_wheels written as float32 in npz / Parquet"),
+    Fault("record-header-no-units", "dlc/record.py",
+          'out.append(k if (k.endswith("_" + u) and u != "-") else f"{k} [{u}]")', "out.append(k)", RECORD_TESTS,
+          owner="record", what="CSV header without the units of mach, pilot_*, weight_on_wheels"),
+    Fault("stats-counts-no-touchdown", "dlc/study/stats.py", "        if not td:\n            continue\n",
+          "        if False:\n            continue\n", STATS_TESTS, owner="study",
+          what="runs without a touchdown enter the σ CIs and the paired comparison"),
+    Fault("stats-unpaired-bootstrap", "dlc/study/stats.py", "stats.bootstrap((a, b), fn, paired=True",
+          "stats.bootstrap((a, b), fn, paired=False", STATS_TESTS, owner="study",
+          what="the paired comparison resamples the two laws' seeds independently"),
     # ---- held out: seeded after the new tests were written
     Fault("H-touchdown-heading-ignored", "dlc/study/scoring.py",
           'if "psi_rad" in rec else math.radians(geometry.heading_deg)', 'if "psi_rad" in rec else 0.0',
@@ -189,7 +257,9 @@ FAULTS = (
     Fault("H-mpc-no-kalman-update", "dlc/laws/mpc.py", "xe = self.xe + d.M_kf @ (y - d.Ce @ self.xe)",
           "xe = self.xe + 0.0 * d.M_kf @ (y - d.Ce @ self.xe)", LAW_TESTS, owner="laws (other helper)",
           held_out=True, what="MPC Kalman filter ignores the measurement"),
-    Fault("H-lq-no-antiwindup", "dlc/laws/lq.py", "(e + d.Kaw @ (self.u_unsat - self.u_sat))", "(e + 0.0 * d.Kaw @ (self.u_unsat - self.u_sat))",
+    Fault("H-lq-no-antiwindup", "dlc/laws/lq.py",
+          "meas.gamma_rad])\n        self.xi = self.xi + self.dt_s * (e + d.Kaw @ (self.u_unsat - self.u_sat))",
+          "meas.gamma_rad])\n        self.xi = self.xi + self.dt_s * (e + 0.0 * d.Kaw @ (self.u_unsat - self.u_sat))",
           LAW_TESTS, owner="laws (other helper)", held_out=True, what="LQ anti-windup off"),
     Fault("H-gust-check-or", "dlc/study/scenario.py", 'if (g.axis == "none") != (g.amplitude_mps == 0.0):',
           'if (g.axis == "none") and (g.amplitude_mps != 0.0):', SCEN_TESTS, held_out=True,
@@ -221,6 +291,8 @@ def main(argv=None) -> int:
     ap.add_argument("--only", help="comma-separated fault ids")
     ap.add_argument("--held-out", action="store_true", help="only the held-out faults")
     ap.add_argument("--json", action="store_true")
+    ap.add_argument("--timeout-s", type=float, default=300.0,
+                    help="per pytest run (default 300; a shared, loaded machine may need more)")
     ap.add_argument("--before", metavar="REV",
                     help="score the suite as it was: delete the test files that did not exist at git revision REV")
     args = ap.parse_args(argv)
@@ -236,7 +308,7 @@ def main(argv=None) -> int:
                 if f"tests/{t.name}" not in old:
                     t.unlink()
         for tests in dict.fromkeys(f.tests for f in faults):
-            rc, dt, tail = _run_tests(tree, tests)
+            rc, dt, tail = _run_tests(tree, tests, args.timeout_s)
             if rc != 0:
                 print(f"baseline fails for {tests}: {tail}", file=sys.stderr)
                 return 2
@@ -251,10 +323,10 @@ def main(argv=None) -> int:
                 continue
             path.write_text(text.replace(f.old, f.new))
             try:
-                rc, dt, tail = _run_tests(tree, f.tests)
+                rc, dt, tail = _run_tests(tree, f.tests, args.timeout_s)
             finally:
                 path.write_text(text)
-            status = "caught" if rc != 0 else "survived"
+            status = "timeout" if rc == -1 else "caught" if rc != 0 else "survived"  # a timeout is not a catch
             results.append({"id": f.id, "status": status, "owner": f.owner, "file": f.file, "what": f.what,
                             "held_out": f.held_out,
                             "seconds": round(dt, 1), "pytest": tail})
@@ -271,6 +343,9 @@ def main(argv=None) -> int:
         for r in applied:
             if r["status"] == "survived":
                 print(f"  survived: {r['id']} ({r['owner']}): {r['what']}")
+        for r in results:
+            if r["status"] not in ("caught", "survived"):
+                print(f"  {r['status']}: {r['id']}")
     return 0
 
 
