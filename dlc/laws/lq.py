@@ -38,6 +38,8 @@ import numpy as np
 from dlc.laws.base import Commands, Measurement, PilotInput, SurfaceLimits, check_rate_hz, ground_alpha_rad
 from dlc.laws.base import plausible
 from dlc.laws.dlc_front import DLCFrontEnd, check_sensor_config, is_sensed
+from dlc.laws.monitor import ACTUATOR_TIME_CONSTANT_S
+from dlc.laws.reference_model import GammaReferenceModel, check_omega, feedforward_gains
 from dlc.laws.reserve import CanardReserve, CanardReserveConfig
 from dlc.laws.trim_alpha import DEFAULT_WINDOW, check_window
 from dlc.linear_model import LinearModel, pitch_model
@@ -110,11 +112,19 @@ class LQConfig:
         :class:`dlc.laws.dlc_front.DLCFrontEnd` (guard, engage filters, rate-aided
         θ̂/γ̂/α̂_ground, complementary wind α in place of ``gust_lag_s``) and the
         weights below; ``ideal`` (exact) changes nothing.
-    sensed_q_i_theta, sensed_r_canard, sensed_r_elevator : the weights used in place
-        of ``q_i_theta``, ``r_canard``, ``r_elevator`` when the sensors have errors
-        (and lags): a lower-bandwidth loop (more margin with the sensor lags in the
-        loop, ``dlc margins --sensors typical``) that still meets the step goals
-        (docs/lq.md).
+    sensed_q_alpha, sensed_q_q, sensed_q_theta, sensed_q_i_theta, sensed_q_i_gamma,
+    sensed_r_canard, sensed_r_elevator : the weights used in place of ``q_alpha`` …
+        ``r_elevator`` when the sensors have errors (and lags): a lower-bandwidth
+        feedback (margin with the sensor lags in the loop, ``dlc margins --sensors
+        typical``); the speed of the γ response then comes from the reference model
+        below (docs/lq.md).
+    sensed_reference_omega_radps : ω [rad/s] of the flight-path reference model
+        ω³/(s + ω)³ of the sensed law (:mod:`dlc.laws.reference_model`): the stick's
+        Δγ goes through it, the model-inverse feedforward of its trajectory commands
+        the surfaces, and the feedback acts on the deviation from the trajectory
+        (a two-degree-of-freedom law; replaces the ``feedforward_a`` feedforward on
+        that path). 0 or [0.2, 50]; 0 = off (the one-degree-of-freedom law with
+        ``feedforward_a``).
     """
 
     q_alpha: float = 0.5
@@ -139,9 +149,15 @@ class LQConfig:
     stick: StickConfig = field(default_factory=StickConfig)
     limits: SurfaceLimits = field(default_factory=SurfaceLimits)
     sensors: object = None
+    sensed_q_alpha: float = 0.5
+    sensed_q_q: float = 45.0
+    sensed_q_theta: float = 200.0
     sensed_q_i_theta: float = 1000.0
-    sensed_r_canard: float = 9.0
-    sensed_r_elevator: float = 56.0
+    sensed_q_i_gamma: float = 3500.0
+    sensed_r_canard: float = 36.0
+    sensed_r_elevator: float = 224.0
+    sensed_reference_omega_radps: float = 3.5
+    sensed_reference_order: int = 3
 
     def __post_init__(self):
         for name in ("q_alpha", "q_q", "q_theta", "q_i_theta", "q_i_gamma"):
@@ -170,9 +186,13 @@ class LQConfig:
         check_rate_hz(self.rate_hz)
         check_window(self.trim_alpha_window)
         check_sensor_config(self.sensors)
-        if not (isinstance(self.sensed_q_i_theta, (int, float)) and math.isfinite(self.sensed_q_i_theta)
-                and 0.0 <= self.sensed_q_i_theta <= 1e8):
-            raise ValueError(f"sensed_q_i_theta must be a finite weight in [0, 1e8], got {self.sensed_q_i_theta!r}")
+        for name in ("sensed_q_alpha", "sensed_q_q", "sensed_q_theta", "sensed_q_i_theta", "sensed_q_i_gamma"):
+            v = getattr(self, name)
+            if not (isinstance(v, (int, float)) and math.isfinite(v) and 0.0 <= v <= 1e8):
+                raise ValueError(f"{name} must be a finite weight in [0, 1e8], got {v!r}")
+        check_omega(self.sensed_reference_omega_radps, "sensed_reference_omega_radps")
+        if self.sensed_reference_order not in (2, 3) or isinstance(self.sensed_reference_order, bool):
+            raise ValueError(f"sensed_reference_order must be 2 or 3, got {self.sensed_reference_order!r}")
         for name in ("sensed_r_canard", "sensed_r_elevator"):
             v = getattr(self, name)
             if not (isinstance(v, (int, float)) and math.isfinite(v) and 0.0 < v <= 1e8):
@@ -199,6 +219,10 @@ class LQDesign:
         constant θ (B_αq⁻¹ A_αq[:, α], from Δα = −Δγ, q = 0) [rad/rad]
     model : the 3-state design model
     config : the configuration used
+    reference_ff : the model-inverse feedforward [2×3] on [Δγm, γ̇m, γ̈m] of the sensed
+        law's reference model (:func:`dlc.laws.reference_model.feedforward_gains`), or
+        None when the law has no reference model (exact signals, or
+        ``sensed_reference_omega_radps = 0``)
     """
 
     L: np.ndarray
@@ -211,6 +235,7 @@ class LQDesign:
     u_per_gamma: np.ndarray
     model: LinearModel
     config: LQConfig
+    reference_ff: np.ndarray | None = None
 
     @property
     def K(self) -> np.ndarray:
@@ -254,8 +279,10 @@ def design_lq(model: LinearModel, config: LQConfig | None = None) -> LQDesign:
         raise ValueError(f"config must be an LQConfig, got {type(cfg).__name__}")
     m3 = pitch_model(model)
     Aa, Ba = augment(m3)
-    if is_sensed(cfg.sensors):  # a slower loop for the sensor lags (LQConfig.sensed_*)
-        Q = np.diag([cfg.q_alpha, cfg.q_q, cfg.q_theta, cfg.sensed_q_i_theta, cfg.q_i_gamma])
+    sensed = is_sensed(cfg.sensors)
+    if sensed:  # a slower loop for the sensor lags (LQConfig.sensed_*)
+        Q = np.diag([cfg.sensed_q_alpha, cfg.sensed_q_q, cfg.sensed_q_theta, cfg.sensed_q_i_theta,
+                     cfg.sensed_q_i_gamma])
         R = np.diag([cfg.sensed_r_canard, cfg.sensed_r_elevator])
     else:
         Q = np.diag([cfg.q_alpha, cfg.q_q, cfg.q_theta, cfg.q_i_theta, cfg.q_i_gamma])
@@ -276,7 +303,10 @@ def design_lq(model: LinearModel, config: LQConfig | None = None) -> LQDesign:
     Rf = cfg.feedforward_a * np.diag([-1.0, 0.0, -1.0])  # eq. 4.7
     # steady state at constant θ: A_αq [Δα; 0] + B_αq u = 0 with Δα = −Δγ
     u_per_gamma = np.linalg.solve(m3.B[:2], m3.A[:2, 0])
-    return LQDesign(L, Li, Kaw, Rf, Aa, Ba, E, u_per_gamma, m3, cfg)
+    ff = None
+    if sensed and cfg.sensed_reference_omega_radps > 0.0:  # two degrees of freedom (dlc.laws.reference_model)
+        ff = feedforward_gains(m3, ACTUATOR_TIME_CONSTANT_S)
+    return LQDesign(L, Li, Kaw, Rf, Aa, Ba, E, u_per_gamma, m3, cfg, ff)
 
 
 def saturate(u_cmd: np.ndarray, u_prev: np.ndarray, dt_s: float, limits: SurfaceLimits) -> np.ndarray:
@@ -318,6 +348,11 @@ class LQLaw:
         self.engage_history_s = self.front.engage_history_s
         self.invalid_count = 0
         self._engaged = False
+        #: the sensed law's flight-path reference model (two degrees of freedom), or None
+        self.reference = None
+        if design.reference_ff is not None:
+            self.reference = GammaReferenceModel(self.config.sensed_reference_omega_radps, self.dt_s,
+                                                 self.config.sensed_reference_order)
         self._zero_state()
         # canard authority reserve (issue 9 item 4): the one hook is in update(), before saturate()
         if reserve is None:  # with the governor: both keep canard headroom (the demos of saturation turn both off)
@@ -339,6 +374,11 @@ class LQLaw:
         self.alpha_wind_rad = 0.0
         self.gust_ff_scale = 1.0
         self.x = np.zeros(3)
+        self.gamma_model = np.zeros(3)  # [Δγm, γ̇m, γ̈m] of the reference model
+        self.u_ff = np.zeros(2)  # its model-inverse feedforward
+        self.u_transient = np.zeros(2)  # the part of u_ff on γ̇m, γ̈m (not a steady-state demand)
+        if getattr(self, "reference", None) is not None:
+            self.reference.reset()
 
     # -- Law protocol -------------------------------------------------------
     def observe(self, meas: Measurement) -> None:
@@ -420,7 +460,16 @@ class LQLaw:
             return self._commands()
         a_trim = self.alpha_trim.update(meas.alpha_trim_rad)  # holds on NaN
         self.gamma_ref_rad = self.stick.update(pilot.pitch_stick, self.dt_s)
-        self.gamma_ref_eff_rad = self._govern(self.gamma_ref_rad - self.gamma0_rad) + self.gamma0_rad
+        if self.reference is not None:
+            # two degrees of freedom: the reference model's trajectory, governed after the model (the
+            # governor then acts on the canard at once, through the feedforward's N_γ, as without a model)
+            self.gamma_model = self.reference.update(self.gamma_ref_rad - self.gamma0_rad)
+            dgam = self._govern(float(self.gamma_model[0]))
+            self.u_ff = d.reference_ff @ np.array([dgam, self.gamma_model[1], self.gamma_model[2]])
+            self.u_transient = d.reference_ff[:, 1:] @ self.gamma_model[1:]
+            self.gamma_ref_eff_rad = dgam + self.gamma0_rad
+        else:
+            self.gamma_ref_eff_rad = self._govern(self.gamma_ref_rad - self.gamma0_rad) + self.gamma0_rad
         e = np.array([self.theta0_rad - theta, self.gamma_ref_eff_rad - gamma])
         self.xi = self.xi + self.dt_s * (e + d.Kaw @ (self.u_unsat - self.u_sat))
         self.alpha_wind_rad = a_w - self.front.alpha_wind0_rad  # change since engage (the rest is trimmed)
@@ -428,6 +477,8 @@ class LQLaw:
         x = np.array([alpha - a_trim, meas.q_radps, theta - self.theta0_rad])
         self.x = x
         r_gamma = self.gamma_ref_eff_rad - self.gamma0_rad
+        if self.reference is not None:  # feedback on x − x_ref, x_ref = [−Δγm, 0, 0]; plus the feedforward
+            return self._control(x + np.array([r_gamma, 0.0, 0.0]), None)
         r = np.array([-r_gamma, 0.0, 0.0])  # eq. 4.6 with rθ = 0
         return self._control(x, r)
 
@@ -436,7 +487,10 @@ class LQLaw:
         and sensed): eq. 4.5, the gust feedforward, the canard reserve, then rate and position
         saturation (the anti-windup integrator uses u_unsat − u_sat on the next sample)."""
         d, cfg = self.design, self.config
-        u = self.u0 - d.L @ (x + d.Rf @ r) - d.Li @ self.xi  # eq. 4.5
+        if r is None:  # two degrees of freedom: x is already the deviation from the model's trajectory
+            u = self.u0 + self.u_ff - d.L @ x - d.Li @ self.xi
+        else:
+            u = self.u0 - d.L @ (x + d.Rf @ r) - d.Li @ self.xi  # eq. 4.5
         if cfg.gust_feedforward > 0.0:
             u = u + self._limit_gust_ff(u, -cfg.gust_feedforward * d.u_per_gamma * self.alpha_wind_rad)
         if not np.all(np.isfinite(u)):
@@ -493,7 +547,8 @@ class LQLaw:
         canard_dir = math.copysign(1.0, gain) * dirn  # +1: the canard moves TED-positive
         h = math.radians(cfg.canard_headroom_deg)  # on the total demand (before the reserve moves part of it)
         lim = cfg.limits
-        uc = float(self.u_demand[0])
+        # the reference model's transient feedforward (γ̇m, γ̈m terms) is not a steady-state demand: left out
+        uc = float(self.u_demand[0]) - float(self.u_transient[0])
         if canard_dir > 0:
             excess = uc - (lim.upper_rad[0] - h)
         else:
@@ -523,6 +578,9 @@ class LQLaw:
             "lq_dalpha_rad": float(self.x[0]),
             "lq_alpha_wind_rad": float(self.alpha_wind_rad),
             "lq_gust_ff_scale": float(self.gust_ff_scale),
+            "lq_gamma_model_rad": float(self.gamma0_rad + self.gamma_model[0]),
+            "lq_canard_ff_rad": float(self.u_ff[0]),
+            "lq_elevator_ff_rad": float(self.u_ff[1]),
             **self.front.telemetry("lq"),
         }
 

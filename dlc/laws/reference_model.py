@@ -1,0 +1,133 @@
+"""Two-degree-of-freedom tracking for the sensed LQ law: a flight-path reference
+model and its model-inverse feedforward (issue 14, item 4).
+
+With sensor lags in the loop the LQ feedback must be slow to keep its margin at the
+plant input (``dlc margins``); the margin depends only on the feedback. The speed
+of the γ response is given back by a feedforward that does not pass through the
+loop: the stick's Δγ goes through a reference model whose trajectory the aircraft
+can fly at constant θ, and the surface commands of that trajectory are computed
+from the design model (the thesis' steady-state Nx/Nu feedforward, thesis §3.1,
+applied along the model's trajectory, with the derivative terms of the model
+inversion). The feedback then acts only on the deviation from the model's
+trajectory.
+
+Reference model (critically damped, third order, so that the surface commands of
+its trajectory are continuous and their rate finite at a step)::
+
+    Γm(s) / Rγ(s) = ω³ / (s + ω)³
+
+The trajectory at constant attitude (DLC): Δθ = 0, q = 0, Δα = −Δγm. The α and q
+rows of the design model (eq. 2.4) then fix the surface positions δ that fly it::
+
+    [α̇; q̇] = A_αq [α; q] + A_αq,θ θ + B_αq δ   with α = −γm, α̇ = −γ̇m, q = q̇ = 0
+    ⇒ δ = B_αq⁻¹ A_αq[:, α] γm − B_αq⁻¹ e₁ γ̇m = N_γ γm + N_γ̇ γ̇m
+
+and, with first-order actuators δ = u / (τa s + 1), the command u = δ + τa δ̇::
+
+    u_ff = N_γ γm + (N_γ̇ + τa N_γ) γ̇m + τa N_γ̇ γ̈m
+
+``N_γ`` is the law's ``u_per_gamma`` (the steady-state canard and elevator per Δγ);
+``x_ref = [−γm, 0, 0]``. With the design model exact and no delay, x = x_ref and
+the feedback stays at rest (tested on the linear model in ``tests/lq_test.py``).
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+from dlc.linear_model import LinearModel
+
+
+def check_omega(omega_radps: float, name: str = "omega_radps") -> None:
+    """ValueError unless ``omega_radps`` is 0 (off) or a finite value in [0.2, 50] rad/s."""
+    ok = isinstance(omega_radps, (int, float)) and not isinstance(omega_radps, bool) and math.isfinite(omega_radps)
+    if not ok or not (omega_radps == 0.0 or 0.2 <= omega_radps <= 50.0):
+        raise ValueError(f"{name} must be 0 (off) or in [0.2, 50] rad/s, got {omega_radps!r}")
+
+
+def feedforward_gains(model3: LinearModel, actuator_tau_s: float) -> np.ndarray:
+    """The model-inverse feedforward [N_γ, N_γ̇ + τa N_γ, τa N_γ̇] (2×3) of the module
+    docstring: u_ff = G @ [γm, γ̇m, γ̈m] for the 3-state design model ``model3``
+    (states α, q, θ; inputs canard, elevator) and actuators 1/(τa s + 1).
+
+    Raises
+    ------
+    ValueError
+        ``actuator_tau_s`` not in [0, 1] s, or B_αq singular.
+    """
+    if not (isinstance(actuator_tau_s, (int, float)) and math.isfinite(actuator_tau_s) and 0.0 <= actuator_tau_s <= 1.0):
+        raise ValueError(f"actuator_tau_s must be in [0, 1] s, got {actuator_tau_s!r}")
+    A = np.asarray(model3.A, dtype=float)
+    B = np.asarray(model3.B, dtype=float)
+    Bq = B[:2, :2]
+    if abs(np.linalg.det(Bq)) < 1e-12:
+        raise ValueError("the α and q rows of B are singular: no DLC trajectory can be inverted")
+    n_g = np.linalg.solve(Bq, A[:2, 0])  # α = −γ, q = 0: B δ = −A[:, α] α = A[:, α] γ
+    n_gd = -np.linalg.solve(Bq, np.array([1.0, 0.0]))  # α̇ = −γ̇: B δ = [−γ̇, 0]
+    ta = float(actuator_tau_s)
+    return np.column_stack([n_g, n_gd + ta * n_g, ta * n_gd])
+
+
+class GammaReferenceModel:
+    """The critically damped reference model ωⁿ/(s + ω)ⁿ of Δγ (n = ``order``, 2 or 3),
+    discretised exactly (zero-order hold on the reference, ``scipy.signal.cont2discrete``)
+    at ``dt_s``.
+
+    Parameters
+    ----------
+    omega_radps : ω [rad/s], [0.2, 50]; the step's 63 % time is ≈ 2.15/ω (n = 2),
+        ≈ 3.27/ω (n = 3)
+    dt_s : step [s]
+    order : 2 or 3 (3: γ̈m continuous at a step, so the feedforward has a finite rate)
+
+    Attributes
+    ----------
+    state : the model's state (Δγm and its first n − 1 derivatives)
+    """
+
+    def __init__(self, omega_radps: float, dt_s: float, order: int = 3):
+        from scipy.signal import cont2discrete
+
+        check_omega(omega_radps)
+        if omega_radps == 0.0:
+            raise ValueError("omega_radps must be > 0 for a reference model")
+        if not (isinstance(dt_s, (int, float)) and math.isfinite(dt_s) and 0.0 < dt_s <= 1.0):
+            raise ValueError(f"dt_s must be in (0, 1] s, got {dt_s!r}")
+        if order not in (2, 3) or isinstance(order, bool):
+            raise ValueError(f"order must be 2 or 3, got {order!r}")
+        w = float(omega_radps)
+        n = int(order)
+        coef = [w**3, 3.0 * w**2, 3.0 * w] if n == 3 else [w**2, 2.0 * w]  # (s + ω)ⁿ without sⁿ
+        Ac = np.zeros((n, n))
+        Ac[:-1, 1:] = np.eye(n - 1)
+        Ac[-1, :] = -np.array(coef)
+        Bc = np.zeros((n, 1))
+        Bc[-1, 0] = coef[0]
+        Ad, Bd, *_ = cont2discrete((Ac, Bc, np.eye(n), np.zeros((n, 1))), float(dt_s), method="zoh")
+        self.omega_radps = w
+        self.order = n
+        self.dt_s = float(dt_s)
+        self._Ac, self._Bc = Ac, Bc.reshape(n)
+        self._A = np.asarray(Ad)
+        self._B = np.asarray(Bd).reshape(n)
+        self.state = np.zeros(n)
+        self._r = 0.0
+
+    def reset(self) -> None:
+        """At rest at Δγ = 0 (engage)."""
+        self.state = np.zeros(self.order)
+        self._r = 0.0
+
+    def update(self, dgamma_ref_rad: float) -> np.ndarray:
+        """One step towards ``dgamma_ref_rad``; returns [Δγm, γ̇m, γ̈m] (for n = 2, γ̈m from
+        the model's equation at the new state and reference). A non-finite reference holds
+        the model (the state is not changed)."""
+        if math.isfinite(dgamma_ref_rad):
+            self._r = float(dgamma_ref_rad)
+            self.state = self._A @ self.state + self._B * self._r
+        if self.order == 3:
+            return self.state.copy()
+        acc = float(self._Ac[-1] @ self.state + self._Bc[-1] * self._r)
+        return np.array([self.state[0], self.state[1], acc])
