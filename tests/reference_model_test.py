@@ -1,0 +1,126 @@
+"""The sensed LQ law's two-degree-of-freedom tracking (dlc/laws/reference_model.py, issue 14 item 4):
+the reference model's step response, the model-inverse feedforward flying the model's trajectory
+on the linear model, and the multiloop disk margin of the sensed feedback with the INS delay."""
+
+import math
+
+import numpy as np
+import pytest
+from scipy.integrate import solve_ivp
+
+from dlc.laws.lq import LQConfig, LQLaw, design_lq
+from dlc.laws.reference_model import GammaReferenceModel, check_omega, feedforward_gains
+from dlc.reference_model import buildup_model
+from dlc.linear_model import pitch_model
+
+MODEL = pitch_model(buildup_model())
+DT = 1.0 / 120.0
+
+
+def _typical():
+    from dlc.sensors import sensor_config
+
+    return sensor_config("typical")
+
+
+@pytest.mark.parametrize("omega", [1.0, 3.5])
+def test_third_order_step_response_is_the_analytic_one(omega):
+    """ω³/(s + ω)³: step response 1 − e^(−ωt)(1 + ωt + (ωt)²/2) and its derivatives (Laplace tables)."""
+    m = GammaReferenceModel(omega, DT, order=3)
+    t = np.arange(1, 601) * DT
+    out = np.array([m.update(1.0) for _ in t])
+    x = omega * t
+    y = 1.0 - np.exp(-x) * (1.0 + x + x**2 / 2.0)
+    yd = omega * np.exp(-x) * x**2 / 2.0
+    ydd = omega**2 * np.exp(-x) * (x - x**2 / 2.0)
+    assert np.max(np.abs(out[:, 0] - y)) < 1e-9
+    assert np.max(np.abs(out[:, 1] - yd)) < 1e-9 * omega
+    assert np.max(np.abs(out[:, 2] - ydd)) < 1e-9 * omega**2
+    tau = t[np.argmax(out[:, 0] >= 0.63)]
+    assert abs(tau - 3.27 / omega) < 0.02 / omega + DT  # 63 % at ωt ≈ 3.27
+
+
+def test_second_order_step_response_and_hold_on_nan():
+    m = GammaReferenceModel(2.0, DT, order=2)
+    t = np.arange(1, 241) * DT
+    out = np.array([m.update(0.5) for _ in t])
+    x = 2.0 * t
+    assert np.max(np.abs(out[:, 0] - 0.5 * (1 - np.exp(-x) * (1 + x)))) < 1e-9
+    assert np.max(np.abs(out[:, 1] - 0.5 * 2.0 * x * np.exp(-x))) < 1e-9
+    assert np.max(np.abs(out[:, 2] - 0.5 * 4.0 * np.exp(-x) * (1 - x))) < 1e-9
+    before = m.state.copy()
+    m.update(float("nan"))
+    assert np.array_equal(m.state, before)
+    m.reset()
+    assert np.all(m.state == 0.0)
+
+
+@pytest.mark.parametrize("bad", [-1.0, 0.1, 60.0, float("nan"), True])
+def test_omega_validation(bad):
+    with pytest.raises(ValueError):
+        check_omega(bad)
+    with pytest.raises(ValueError):
+        LQConfig(sensed_reference_omega_radps=bad)
+    with pytest.raises(ValueError):
+        LQConfig(sensed_reference_order=4)
+
+
+def test_feedforward_flies_the_model_trajectory_on_the_linear_model():
+    """Open loop (no feedback): the feedforward of the reference model's trajectory, through
+    first-order actuators (τa = 0.05 s), makes the linear aircraft fly Δγ = Δγm at constant θ
+    (integrated independently with solve_ivp on the analytic model trajectory)."""
+    w, tau_a, r = 3.5, 0.05, math.radians(3.0)
+    G = feedforward_gains(MODEL, tau_a)
+    A, B = MODEL.A, MODEL.B
+
+    def traj(t):
+        x = w * t
+        e = math.exp(-x)
+        return r * np.array([1 - e * (1 + x + x * x / 2), w * e * x * x / 2, w * w * e * (x - x * x / 2)])
+
+    def rhs(t, z):
+        u = G @ traj(t)
+        x, d = z[:3], z[3:]
+        return np.concatenate([A @ x + B @ d, (u - d) / tau_a])
+
+    ts = np.linspace(0.0, 4.0, 401)
+    sol = solve_ivp(rhs, (0.0, 4.0), np.zeros(5), t_eval=ts, rtol=1e-10, atol=1e-12)
+    gamma = sol.y[2] - sol.y[0]
+    gm = np.array([traj(t)[0] for t in ts])
+    assert np.max(np.abs(gamma - gm)) < 1e-3 * r
+    assert np.max(np.abs(sol.y[2])) < 1e-3 * r  # θ held
+    # the steady state is the law's u_per_gamma (thesis Nu): same numbers, two derivations
+    des = design_lq(MODEL, LQConfig(sensors=_typical()))
+    assert np.allclose(G[:, 0], des.u_per_gamma)
+
+
+def test_two_dof_only_on_sensed_signals():
+    assert design_lq(MODEL, LQConfig()).reference_ff is None
+    assert LQLaw(design_lq(MODEL, LQConfig())).reference is None
+    sensed = design_lq(MODEL, LQConfig(sensors=_typical()))
+    assert sensed.reference_ff is not None and sensed.reference_ff.shape == (2, 3)
+    law = LQLaw(sensed)
+    assert law.reference is not None
+    assert "lq_gamma_model_rad" in law.telemetry()
+    off = design_lq(MODEL, LQConfig(sensors=_typical(), sensed_reference_omega_radps=0.0))
+    assert off.reference_ff is None
+
+
+def test_sensed_margin_with_the_ins_delay_meets_the_goal():
+    """Issue 14 item 4: the sensed LQ feedback keeps ≥ ±6 dB / 36.9° multiloop disk margin with the
+    `typical` INS delay plus the 120 Hz sample-hold (what `dlc margins` prints); the design model is
+    BUILDUP §12 here (the aircraft's linearisation gives the same margins to ~0.02 dB)."""
+    from dlc.analysis import margins as M
+
+    sens = _typical()
+    des = design_lq(MODEL, LQConfig(sensors=sens))
+    delay = M.sensor_delay_s(sens) + 0.5 / 120.0
+    assert abs(delay - 0.0225) < 1e-4
+    rep = M.margins(des, omega=np.logspace(-1, 2.5, 400), delay_s=delay)
+    assert rep.closed_loop_stable
+    assert rep.disk_gain_margin_db >= 6.0
+    assert rep.disk_phase_margin_deg >= 36.9
+    # and the one-degree-of-freedom weights of before (q_iθ 1000, r 9 / 56) did not
+    old = LQConfig(sensors=sens, sensed_q_theta=240.0, sensed_q_i_gamma=2500.0, sensed_r_canard=9.0,
+                   sensed_r_elevator=56.0)
+    assert M.margins(design_lq(MODEL, old), omega=np.logspace(-1, 2.5, 400), delay_s=delay).disk_gain_margin_db < 5.0
