@@ -173,15 +173,15 @@ def test_sensed_margin_pins(capsys):
     """`dlc margins --json` (default typical) and `--sensors degraded`: the LQ disk margin with the INS delay."""
     rc, js = _cli_json(["margins", "--json"], capsys)
     assert rc == 0 and js["sensors"] == "typical"
-    ctx = "±5.05 dB / 31.6° (±4.55 dB / 28.7°)"
-    pin(js["disk_gain_margin_db"], "5.05", ctx)
-    pin(js["disk_phase_margin_deg"], "31.6", ctx)
-    pin(js["with_sample_hold"]["disk_gain_margin_db"], "4.55", ctx)
-    pin(js["with_sample_hold"]["disk_phase_margin_deg"], "28.7", ctx)
+    ctx = "±6.52 dB / 39.5° (±6.13 dB / 37.4°)"
+    pin(js["disk_gain_margin_db"], "6.52", ctx)
+    pin(js["disk_phase_margin_deg"], "39.5", ctx)
+    pin(js["with_sample_hold"]["disk_gain_margin_db"], "6.13", ctx)
+    pin(js["with_sample_hold"]["disk_phase_margin_deg"], "37.4", ctx)
     rc, js = _cli_json(["margins", "--json", "--sensors", "degraded"], capsys)
     assert rc == 0 and js["sensors"] == "degraded"
-    pin(js["with_sample_hold"]["disk_gain_margin_db"], "2.09", "LQ margin ±2.09 dB with its\n46.7 ms")
-    pin(1000.0 * js["with_sample_hold"]["delay_s"], "46.7", "LQ margin ±2.09 dB with its\n46.7 ms")
+    pin(js["with_sample_hold"]["disk_gain_margin_db"], "4.08", "LQ margin ±4.08 dB with its\n46.7 ms")
+    pin(1000.0 * js["with_sample_hold"]["delay_s"], "46.7", "LQ margin ±4.08 dB with its\n46.7 ms")
 
 
 @pytest.mark.slow
