@@ -93,6 +93,87 @@ def loop_at_input(design, actuator_tau_s: float = ACTUATOR_TAU_S, delay_s: float
     return K * G
 
 
+#: the loop's rate [Hz] (the simulator and the LQ law step at 120 Hz)
+LOOP_RATE_HZ = 120.0
+#: the outputs the sensed LQ feeds back (θ, q; α over the ground and γ from the INS velocities and n_z)
+FED_BACK = ("theta_rad", "q_radps", "vertical_speed_mps", "ground_speed_mps", "nz_g")
+
+
+def sampled_sensor_terms(sensors, rate_hz: float = LOOP_RATE_HZ) -> tuple[float, int]:
+    """(a, d) of the sensor channel the sensed LQ feeds back, as the simulator runs it
+    (``dlc/sensors/channel.py``): the lag y ← y + a (x − y) on every loop step, driven by the
+    current sample, then a hold of d loop steps (d = loop rate / unit rate). The channel of
+    :data:`FED_BACK` with the largest ``delay_s`` is taken; (1.0, 1) for an exact set."""
+    if sensors is None or sensors.is_exact:
+        return 1.0, 1
+    from dlc.sensors import channel_specs
+    from dlc.sensors.channel import lag_coefficient
+
+    sp = channel_specs(sensors)
+    worst = max((sp[k] for k in FED_BACK), key=lambda c: c.delay_s)
+    d = int(round(rate_hz / worst.rate_hz))
+    return lag_coefficient(worst.lag_s, 1.0 / rate_hz), max(d, 1)
+
+
+def sampled_equivalent_delay_s(a: float, d: int, rate_hz: float = LOOP_RATE_HZ) -> float:
+    """Low-frequency delay [s] of the sampled loop's extra terms: the command's hold (half a
+    step), the discrete lag a/(1 − (1 − a) z⁻¹) (group delay (1 − a)/a steps) and the d-step
+    hold of the sensor averaged over its phases (d − 1)/2 steps."""
+    T = 1.0 / rate_hz
+    return T * (0.5 + (1.0 - a) / a + (d - 1) / 2.0)
+
+
+def sampled_loop_at_input(design, sensors=None, rate_hz: float = LOOP_RATE_HZ,
+                          actuator_tau_s: float = ACTUATOR_TAU_S):
+    """The loop broken at the plant input as a discrete-time system at the loop rate, with the
+    terms the simulator has (``dlc/sim.py`` ``step``: the truth at the start of a step → sensors →
+    law → command held over the step):
+
+    * plant and actuators, zero-order-hold discretised (the command is held for the step);
+    * on every output the sensor channel of :func:`sampled_sensor_terms`: the discrete lag
+      a z/(z − (1 − a)) and the d-step hold as its average over the hold's phases,
+      (1 + z⁻¹ + … + z⁻⁽ᵈ⁻¹⁾)/d (the periodic hold's time-invariant part; its aliased part is
+      left out);
+    * the law as the code runs it: xi_k = xi_{k−1} + Δt e_k (backward Euler), u = −L y − Li xi.
+
+    The rate-aided estimators are taken as identity (complementary: on consistent signals they
+    return the held, lagged value; their interpolation of the held samples by the rates is not
+    modelled). Returns a 2×2 discrete ``control.StateSpace`` (negative-feedback convention)."""
+    import control
+
+    T = 1.0 / rate_hz
+    G = control.c2d(plant_with_actuators(design.model, actuator_tau_s), T, method="zoh")
+    a, d = sampled_sensor_terms(sensors, rate_hz)
+    if a < 1.0 or d > 1:
+        # a z/(z − (1 − a)) · (z^(d−1) + … + 1)/(d z^(d−1))
+        num = (a / d) * np.convolve([1.0, 0.0], np.ones(d))
+        den = np.convolve([1.0, -(1.0 - a)], np.r_[1.0, np.zeros(d - 1)])
+        S1 = control.ss(control.tf(num, den, T))
+        G = control.append(S1, S1, S1) * G
+    Ci = np.array([[0.0, 0.0, -1.0], [1.0, 0.0, -1.0]])
+    L, Li = np.asarray(design.L), np.asarray(design.Li)
+    K = control.ss(np.eye(2), T * Ci, Li, L + T * Li @ Ci, T)  # state xi_{k−1}
+    return K * G
+
+
+def sampled_loop_margins(design, sensors=None, rate_hz: float = LOOP_RATE_HZ, omega: np.ndarray | None = None) -> dict:
+    """Multiloop symmetric disk margin of :func:`sampled_loop_at_input` (frequencies up to
+    0.999 of the Nyquist frequency) with the closed loop's stability and the equivalent delay
+    of :func:`sampled_equivalent_delay_s`."""
+    import control
+
+    Lu = sampled_loop_at_input(design, sensors, rate_hz)
+    if omega is None:
+        omega = np.logspace(-3, math.log10(0.999 * math.pi * rate_hz), 2000)
+    out = multiloop_disk_margin(Lu, omega)
+    cl = control.feedback(Lu, control.ss([], [], [], np.eye(2), Lu.dt))
+    out["closed_loop_stable"] = bool(np.all(np.abs(cl.poles()) < 1.0))
+    a, d = sampled_sensor_terms(sensors, rate_hz)
+    out["equivalent_delay_s"] = sampled_equivalent_delay_s(a, d, rate_hz)
+    out["lag_coefficient"], out["hold_steps"] = a, d
+    return out
+
+
 def _worst_disk_margin(Lu, omega: np.ndarray) -> dict:
     """Worst symmetric disk margin of the square loop ``Lu`` over ``omega``
     from :func:`control.disk_margins` (skew 0)."""

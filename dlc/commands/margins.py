@@ -20,6 +20,12 @@ that agree (θ and q of the same INS, with the same delay) their output is the
 delayed θ itself, so in the linear loop they add no dynamics beyond that delay;
 the wind-α filter acts on α_w, which is zero in the linear (still-air) loop.
 ``--sensors ideal`` gives the margins without sensors (today's numbers).
+
+For comparison the JSON has ``sampled_loop``: the margin of the 120 Hz sampled-data loop with
+the sensor's discrete lag and hold as the simulator runs them
+(:func:`dlc.analysis.margins.sampled_loop_margins`; the 22.5 ms above counts the loop's half
+step inside the 60 Hz hold a second time and the lag as 10 ms where its discrete form has 6.4 ms,
+docs/sensors.md "Measured").
 """
 
 from __future__ import annotations
@@ -119,6 +125,10 @@ def run(args) -> int:
     out["with_sample_hold"] = {"delay_s": args.delay_s + sensor_delay + 0.5 / 120.0,
                                "disk_gain_margin_db": zoh.disk_gain_margin_db,
                                "disk_phase_margin_deg": zoh.disk_phase_margin_deg}
+    # for comparison: the 120 Hz sampled-data loop with the sensor lag and hold as the simulator runs them
+    samp = M.sampled_loop_margins(design, None if sens.is_exact else sens)
+    out["sampled_loop"] = {k: samp[k] for k in ("gain_margin_db", "phase_margin_deg", "omega_radps", "closed_loop_stable",
+                                                "equivalent_delay_s", "lag_coefficient", "hold_steps")}
     out["model"] = "BUILDUP §12 reference" if args.reference_model else "dlc.linearize of the aircraft"
     if args.plot:
         out["nyquist_plots"] = M.nyquist_plots(design, args.plot)
@@ -129,6 +139,8 @@ def run(args) -> int:
         print(format_report(rep))
         print(f"with the 120 Hz sample-hold too, {1000 * (args.delay_s + sensor_delay + 0.5 / 120.0):.1f} ms "
               f"of delay: ±{zoh.disk_gain_margin_db:.2f} dB / {zoh.disk_phase_margin_deg:.2f} deg")
+        print(f"sampled-data loop at 120 Hz (sensor lag and hold as simulated, ≈ {1000 * samp['equivalent_delay_s']:.1f} ms; "
+              f"estimators as identity): ±{samp['gain_margin_db']:.2f} dB / {samp['phase_margin_deg']:.2f} deg")
         if args.plot:
             print("wrote " + ", ".join(out["nyquist_plots"]))
     return 0 if rep.closed_loop_stable else 1
