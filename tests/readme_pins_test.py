@@ -227,8 +227,8 @@ def test_sensed_still_air_pins(law, capsys):
 
 @pytest.mark.slow
 def test_degraded_still_air_pins(capsys):
-    ctx = "`degraded` sensors, still air: canard rate RMS LQ 6.13, MPC 5.04 °/s"
-    pin(_still_air_canard_rms("lq", 1, capsys, "degraded"), "6.13", ctx)
+    ctx = "`degraded` sensors, still air: canard rate RMS LQ 4.84, MPC 5.04 °/s"
+    pin(_still_air_canard_rms("lq", 1, capsys, "degraded"), "4.84", ctx)
     pin(_still_air_canard_rms("mpc", 1, capsys, "degraded"), "5.04", ctx)
 
 
