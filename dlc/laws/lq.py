@@ -39,7 +39,7 @@ from dlc.laws.base import Commands, Measurement, PilotInput, SurfaceLimits, chec
 from dlc.laws.base import plausible
 from dlc.laws.dlc_front import DLCFrontEnd, check_sensor_config, is_sensed
 from dlc.laws.monitor import ACTUATOR_TIME_CONSTANT_S
-from dlc.laws.reference_model import GammaReferenceModel, check_omega, feedforward_gains
+from dlc.laws.reference_model import GammaReferenceModel, check_omega, feedforward_gains, theta_assist, trajectory_surfaces
 from dlc.laws.reserve import CanardReserve, CanardReserveConfig
 from dlc.laws.trim_alpha import DEFAULT_WINDOW, check_window
 from dlc.linear_model import LinearModel, pitch_model
@@ -118,6 +118,12 @@ class LQConfig:
         feedback (margin with the sensor lags in the loop, ``dlc margins --sensors
         typical``); the speed of the γ response then comes from the reference model
         below (docs/lq.md).
+    sensed_reference_order : order n of the reference model ωⁿ/(s + ω)ⁿ, 2 or 3.
+    sensed_reference_theta_gain, sensed_reference_theta_washout_radps : kθ in [0, 1] and
+        ω_w [rad/s] in [0.05, 20] of the trajectory's pitch part θr = kθ·Δγm·s/(s + ω_w)
+        (:func:`dlc.laws.reference_model.theta_assist`): 0 in steady state (DLC), during the
+        rise part of the Δγ comes from θ, so the trajectory needs less canard (the aft step is
+        canard-limited). 0 = pure DLC trajectory.
     sensed_reference_omega_radps : ω [rad/s] of the flight-path reference model
         ω³/(s + ω)³ of the sensed law (:mod:`dlc.laws.reference_model`): the stick's
         Δγ goes through it, the model-inverse feedforward of its trajectory commands
@@ -151,13 +157,15 @@ class LQConfig:
     sensors: object = None
     sensed_q_alpha: float = 0.5
     sensed_q_q: float = 45.0
-    sensed_q_theta: float = 200.0
+    sensed_q_theta: float = 240.0
     sensed_q_i_theta: float = 1000.0
-    sensed_q_i_gamma: float = 3500.0
+    sensed_q_i_gamma: float = 2500.0
     sensed_r_canard: float = 36.0
     sensed_r_elevator: float = 224.0
-    sensed_reference_omega_radps: float = 3.5
+    sensed_reference_omega_radps: float = 3.4
     sensed_reference_order: int = 3
+    sensed_reference_theta_gain: float = 0.2
+    sensed_reference_theta_washout_radps: float = 1.0
 
     def __post_init__(self):
         for name in ("q_alpha", "q_q", "q_theta", "q_i_theta", "q_i_gamma"):
@@ -191,6 +199,12 @@ class LQConfig:
             if not (isinstance(v, (int, float)) and math.isfinite(v) and 0.0 <= v <= 1e8):
                 raise ValueError(f"{name} must be a finite weight in [0, 1e8], got {v!r}")
         check_omega(self.sensed_reference_omega_radps, "sensed_reference_omega_radps")
+        k = self.sensed_reference_theta_gain
+        if not (isinstance(k, (int, float)) and math.isfinite(k) and 0.0 <= k <= 1.0):
+            raise ValueError(f"sensed_reference_theta_gain must be in [0, 1], got {k!r}")
+        k = self.sensed_reference_theta_washout_radps
+        if not (isinstance(k, (int, float)) and math.isfinite(k) and 0.05 <= k <= 20.0):
+            raise ValueError(f"sensed_reference_theta_washout_radps must be in [0.05, 20] rad/s, got {k!r}")
         if self.sensed_reference_order not in (2, 3) or isinstance(self.sensed_reference_order, bool):
             raise ValueError(f"sensed_reference_order must be 2 or 3, got {self.sensed_reference_order!r}")
         for name in ("sensed_r_canard", "sensed_r_elevator"):
@@ -377,6 +391,8 @@ class LQLaw:
         self.gamma_model = np.zeros(3)  # [Δγm, γ̇m, γ̈m] of the reference model
         self.u_ff = np.zeros(2)  # its model-inverse feedforward
         self.u_transient = np.zeros(2)  # the part of u_ff on γ̇m, γ̈m (not a steady-state demand)
+        self.theta_washout = 0.0  # w = Δγm·s/(s + ω_w) of the θ part of the trajectory
+        self.x_ref_theta = np.zeros(3)  # that part of x_ref
         if getattr(self, "reference", None) is not None:
             self.reference.reset()
 
@@ -463,14 +479,23 @@ class LQLaw:
         if self.reference is not None:
             # two degrees of freedom: the reference model's trajectory, governed after the model (the
             # governor then acts on the canard at once, through the feedforward's N_γ, as without a model)
-            self.gamma_model = self.reference.update(self.gamma_ref_rad - self.gamma0_rad)
-            dgam = self._govern(float(self.gamma_model[0]))
-            self.u_ff = d.reference_ff @ np.array([dgam, self.gamma_model[1], self.gamma_model[2]])
-            self.u_transient = d.reference_ff[:, 1:] @ self.gamma_model[1:]
+            g = self.gamma_model = self.reference.update(self.gamma_ref_rad - self.gamma0_rad)
+            dgam = self._govern(float(g[0]))
+            self.u_ff = d.reference_ff @ np.array([dgam, g[1], g[2]])
+            self.u_transient = d.reference_ff[:, 1:] @ g[1:]
+            if cfg.sensed_reference_theta_gain > 0.0:  # the θ part of the trajectory (reference_model.theta_assist)
+                ww = cfg.sensed_reference_theta_washout_radps
+                self.theta_washout += self.dt_s * (float(g[1]) - ww * self.theta_washout)  # ẇ = γ̇m − ω_w w
+                th_r, thd_r, thdd_r = theta_assist(cfg.sensed_reference_theta_gain, ww, self.theta_washout, g)
+                x_th = np.array([th_r, thd_r, th_r])  # its part of x_ref: α = θr (− Δγ), q = θ̇r, θ = θr
+                du = trajectory_surfaces(d.model, x_th, np.array([thd_r, thdd_r, thd_r]))
+                self.u_ff = self.u_ff + du
+                self.u_transient = self.u_transient + du
+                self.x_ref_theta = x_th
             self.gamma_ref_eff_rad = dgam + self.gamma0_rad
         else:
             self.gamma_ref_eff_rad = self._govern(self.gamma_ref_rad - self.gamma0_rad) + self.gamma0_rad
-        e = np.array([self.theta0_rad - theta, self.gamma_ref_eff_rad - gamma])
+        e = np.array([self.theta0_rad + self.x_ref_theta[2] - theta, self.gamma_ref_eff_rad - gamma])
         self.xi = self.xi + self.dt_s * (e + d.Kaw @ (self.u_unsat - self.u_sat))
         self.alpha_wind_rad = a_w - self.front.alpha_wind0_rad  # change since engage (the rest is trimmed)
         alpha = a_gnd if cfg.alpha_over_ground else a_gnd + a_w
@@ -478,7 +503,7 @@ class LQLaw:
         self.x = x
         r_gamma = self.gamma_ref_eff_rad - self.gamma0_rad
         if self.reference is not None:  # feedback on x − x_ref, x_ref = [−Δγm, 0, 0]; plus the feedforward
-            return self._control(x + np.array([r_gamma, 0.0, 0.0]), None)
+            return self._control(x + np.array([r_gamma, 0.0, 0.0]) - self.x_ref_theta, None)
         r = np.array([-r_gamma, 0.0, 0.0])  # eq. 4.6 with rθ = 0
         return self._control(x, r)
 

@@ -70,6 +70,24 @@ def feedforward_gains(model3: LinearModel, actuator_tau_s: float) -> np.ndarray:
     return np.column_stack([n_g, n_gd + ta * n_g, ta * n_gd])
 
 
+def theta_assist(k_theta: float, omega_w_radps: float, w_rad: float, g: np.ndarray) -> tuple[float, float, float]:
+    """An optional pitch-attitude part of the trajectory: θr = kθ·w with w = Δγm·s/(s + ω_w) (a
+    washout of the model's Δγ, state ``w_rad``): θr returns to 0, so the law is DLC in steady
+    state, but during the rise part of Δγ comes from θ and less from α (less canard). Returns
+    (θr, θ̇r, θ̈r) from w and g = [Δγm, γ̇m, γ̈m] (ẇ = γ̇m − ω_w w)."""
+    wd = float(g[1]) - omega_w_radps * w_rad
+    wdd = float(g[2]) - omega_w_radps * wd
+    return k_theta * w_rad, k_theta * wd, k_theta * wdd
+
+
+def trajectory_surfaces(model3: LinearModel, x_ref: np.ndarray, xdot_ref: np.ndarray) -> np.ndarray:
+    """δ = B_αq⁻¹ (ẋ_ref[α, q] − A[α, q rows] x_ref): the surface positions that fly the
+    trajectory x_ref = [α, q, θ] with the derivative ``xdot_ref`` (the α and q rows of eq. 2.4)."""
+    A = np.asarray(model3.A, dtype=float)
+    B = np.asarray(model3.B, dtype=float)
+    return np.linalg.solve(B[:2, :2], np.asarray(xdot_ref, dtype=float)[:2] - A[:2] @ np.asarray(x_ref, dtype=float))
+
+
 class GammaReferenceModel:
     """The critically damped reference model ωⁿ/(s + ω)ⁿ of Δγ (n = ``order``, 2 or 3),
     discretised exactly (zero-order hold on the reference, ``scipy.signal.cont2discrete``)
