@@ -124,3 +124,40 @@ def test_sensed_margin_with_the_ins_delay_meets_the_goal():
     old = LQConfig(sensors=sens, sensed_q_theta=240.0, sensed_q_i_gamma=2500.0, sensed_r_canard=9.0,
                    sensed_r_elevator=56.0)
     assert M.margins(design_lq(MODEL, old), omega=np.logspace(-1, 2.5, 400), delay_s=delay).disk_gain_margin_db < 5.0
+
+
+def test_theta_part_of_the_trajectory_is_flown_and_washes_out():
+    """With the pitch part θr = kθ·Δγm·s/(s + ω_w) the feedforward flies Δγ = Δγm and θ = θr on
+    the linear model (the θ part without actuator compensation: small error); θr → 0."""
+    from dlc.laws.reference_model import theta_assist, trajectory_surfaces
+
+    w, tau_a, r, k, ww = 3.4, 0.05, math.radians(3.0), 0.2, 1.0
+    G = feedforward_gains(MODEL, tau_a)
+    A, B = MODEL.A, MODEL.B
+
+    def traj(t):
+        x = w * t
+        e = math.exp(-x)
+        return r * np.array([1 - e * (1 + x + x * x / 2), w * e * x * x / 2, w * w * e * (x - x * x / 2)])
+
+    def parts(t, wo):
+        g = traj(t)
+        th, thd, thdd = theta_assist(k, ww, wo, g)
+        u = G @ g + trajectory_surfaces(MODEL, np.array([th, thd, th]), np.array([thd, thdd, thd]))
+        return g, th, u
+
+    def rhs(t, z):
+        g, _th, u = parts(t, z[5])
+        x, d = z[:3], z[3:5]
+        return np.concatenate([A @ x + B @ d, (u - d) / tau_a, [g[1] - ww * z[5]]])
+
+    ts = np.linspace(0.0, 12.0, 1201)
+    sol = solve_ivp(rhs, (0.0, 12.0), np.zeros(6), t_eval=ts, rtol=1e-10, atol=1e-12)
+    gamma = sol.y[2] - sol.y[0]
+    gm = np.array([traj(t)[0] for t in ts])
+    th_r = np.array([parts(t, wo)[1] for t, wo in zip(ts, sol.y[5])])
+    assert np.max(th_r) > 0.3 * k * r  # a real pitch part
+    assert abs(th_r[-1]) < 0.01 * k * r  # washed out: DLC in steady state
+    # the θ part goes through the actuators uncompensated: θ lags θr by ≈ τa·θ̇r (≈ 7 % of the bump here)
+    assert np.max(np.abs(sol.y[2] - th_r)) < 0.1 * np.max(th_r)
+    assert np.max(np.abs(gamma - gm)) < 0.01 * r
