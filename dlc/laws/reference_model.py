@@ -28,7 +28,13 @@ and, with first-order actuators δ = u / (τa s + 1), the command u = δ + τa �
 
 ``N_γ`` is the law's ``u_per_gamma`` (the steady-state canard and elevator per Δγ);
 ``x_ref = [−γm, 0, 0]``. With the design model exact and no delay, x = x_ref and
-the feedback stays at rest (tested on the linear model in ``tests/lq_test.py``).
+the feedback stays at rest (tested open loop on the linear model in
+``tests/reference_model_test.py``).
+
+Optionally the trajectory has a pitch part that washes out (:func:`theta_assist`):
+θr = kθ·Δγm·s/(s + ω_w), x_ref = [θr − γm, θ̇r, θr]; its surfaces come from the same
+two rows (:func:`trajectory_surfaces`, δ = B_αq⁻¹ (ẋ_ref[α, q] − A_αq x_ref)). In steady
+state θr = 0 (DLC); during the rise part of the Δγ comes from θ, which needs less canard.
 """
 
 from __future__ import annotations
