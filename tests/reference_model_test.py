@@ -96,7 +96,8 @@ def test_feedforward_flies_the_model_trajectory_on_the_linear_model():
 
 def test_two_dof_only_on_sensed_signals():
     assert design_lq(MODEL, LQConfig()).reference_ff is None
-    assert LQLaw(design_lq(MODEL, LQConfig())).reference is None
+    exact = LQLaw(design_lq(MODEL, LQConfig()))
+    assert exact.reference is None and "lq_gamma_model_rad" not in exact.telemetry()
     sensed = design_lq(MODEL, LQConfig(sensors=_typical()))
     assert sensed.reference_ff is not None and sensed.reference_ff.shape == (2, 3)
     law = LQLaw(sensed)

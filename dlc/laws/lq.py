@@ -603,11 +603,18 @@ class LQLaw:
             "lq_dalpha_rad": float(self.x[0]),
             "lq_alpha_wind_rad": float(self.alpha_wind_rad),
             "lq_gust_ff_scale": float(self.gust_ff_scale),
-            "lq_gamma_model_rad": float(self.gamma0_rad + self.gamma_model[0]),
-            "lq_canard_ff_rad": float(self.u_ff[0]),
-            "lq_elevator_ff_rad": float(self.u_ff[1]),
+            **self._reference_telemetry(),
             **self.front.telemetry("lq"),
         }
+
+    def _reference_telemetry(self) -> dict:
+        """The reference model's γ and feedforward (only when the law has a reference model)."""
+        if self.reference is None:
+            return {}
+        return {"lq_gamma_model_rad": float(self.gamma0_rad + self.gamma_model[0]),
+                "lq_theta_model_rad": float(self.theta0_rad + self.x_ref_theta[2]),
+                "lq_canard_ff_rad": float(self.u_ff[0]),
+                "lq_elevator_ff_rad": float(self.u_ff[1])}
 
 
 # ---------------------------------------------------------------------------
