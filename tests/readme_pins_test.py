@@ -184,15 +184,15 @@ def test_sensed_margin_pins(capsys):
     """`dlc margins --json` (default typical) and `--sensors degraded`: the LQ disk margin with the INS delay."""
     rc, js = _cli_json(["margins", "--json"], capsys)
     assert rc == 0 and js["sensors"] == "typical"
-    ctx = "±5.05 dB / 31.6° (±4.55 dB / 28.7°)"
-    pin(js["disk_gain_margin_db"], "5.05", ctx)
-    pin(js["disk_phase_margin_deg"], "31.6", ctx)
-    pin(js["with_sample_hold"]["disk_gain_margin_db"], "4.55", ctx)
-    pin(js["with_sample_hold"]["disk_phase_margin_deg"], "28.7", ctx)
+    ctx = "±6.56 dB / 39.7° (±6.17 dB / 37.6°)"
+    pin(js["disk_gain_margin_db"], "6.56", ctx)
+    pin(js["disk_phase_margin_deg"], "39.7", ctx)
+    pin(js["with_sample_hold"]["disk_gain_margin_db"], "6.17", ctx)
+    pin(js["with_sample_hold"]["disk_phase_margin_deg"], "37.6", ctx)
     rc, js = _cli_json(["margins", "--json", "--sensors", "degraded"], capsys)
     assert rc == 0 and js["sensors"] == "degraded"
-    pin(js["with_sample_hold"]["disk_gain_margin_db"], "2.09", "LQ margin ±2.09 dB with its\n46.7 ms")
-    pin(1000.0 * js["with_sample_hold"]["delay_s"], "46.7", "LQ margin ±2.09 dB with its\n46.7 ms")
+    pin(js["with_sample_hold"]["disk_gain_margin_db"], "4.11", "LQ margin ±4.11 dB with its\n46.7 ms")
+    pin(1000.0 * js["with_sample_hold"]["delay_s"], "46.7", "LQ margin ±4.11 dB with its\n46.7 ms")
 
 
 @pytest.mark.slow
@@ -238,8 +238,8 @@ def test_sensed_still_air_pins(law, capsys):
 
 @pytest.mark.slow
 def test_degraded_still_air_pins(capsys):
-    ctx = "`degraded` sensors, still air: canard rate RMS LQ 6.13, MPC 5.04 °/s"
-    pin(_still_air_canard_rms("lq", 1, capsys, "degraded"), "6.13", ctx)
+    ctx = "`degraded` sensors, still air: canard rate RMS LQ 4.81, MPC 5.04 °/s"
+    pin(_still_air_canard_rms("lq", 1, capsys, "degraded"), "4.81", ctx)
     pin(_still_air_canard_rms("mpc", 1, capsys, "degraded"), "5.04", ctx)
 
 
@@ -306,12 +306,12 @@ def test_robustness_quick_pins(tmp_path, capsys):
 
     elevons = [f"fault-elevon-{s}-stuck" for s in ("left-inner", "left-outer", "right-inner", "right-outer")]
     row = _sensed_row("one elevon stuck at trim (each of four)")
-    assert "0 departures, on the runway in all four, bank ≤ 3.0°, detected 0.38–0.41 s" in row[1]
+    assert "0 departures, on the runway in all four, bank ≤ 3.0°, detected 0.38–0.42 s" in row[1]
     rs = pick(elevons, dlc_laws)
     assert all(r["departures"] == 0 and r["on_runway_pct"] == 100.0 and r["reverted"] == 0 for r in rs)
     pin(max(r["max_bank_deg"] for r in rs), "3.0", "")
     pin(min(r["detected_s"] for r in rs), "0.38", "")
-    pin(max(r["detected_s"] for r in rs), "0.41", "")
+    pin(max(r["detected_s"] for r in rs), "0.42", "")
     assert "on the runway in all four, detected 0.50–0.64 s" in row[2]
     rs = pick(elevons, ("conventional",))
     assert all(r["departures"] == 0 and r["on_runway_pct"] == 100.0 for r in rs)
@@ -331,12 +331,12 @@ def test_robustness_quick_pins(tmp_path, capsys):
 
     canards = ["fault-canard-left-stuck", "fault-canard-right-stuck"]
     row = _sensed_row("one canard stuck at trim (each)")
-    assert row[1] == "reverted at 0.18–0.20 s, on the runway, bank ≤ 4.8°, sink 7.2–7.3 m/s"
+    assert row[1] == "reverted at 0.20–0.21 s, on the runway, bank ≤ 4.7°, sink 7.2–7.3 m/s"
     rs = pick(canards, dlc_laws)
     assert all(r["departures"] == 0 and r["on_runway_pct"] == 100.0 and r["reverted"] == 1 for r in rs)
-    pin(min(r["detected_s"] for r in rs), "0.18", "")
-    pin(max(r["detected_s"] for r in rs), "0.20", "")
-    pin(max(r["max_bank_deg"] for r in rs), "4.8", "")
+    pin(min(r["detected_s"] for r in rs), "0.20", "")
+    pin(max(r["detected_s"] for r in rs), "0.21", "")
+    pin(max(r["max_bank_deg"] for r in rs), "4.7", "")
     pin(min(r["max_sink_rate_mps"] for r in rs), "7.2", "")
     pin(max(r["max_sink_rate_mps"] for r in rs), "7.3", "")
     assert row[2].startswith("never moved off it: not declared, on the runway")
