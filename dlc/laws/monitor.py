@@ -13,7 +13,17 @@ exact discrete JSBSim chain at the 120 Hz frame, command held over the frame
 
 The servos are ideal (aerodynamic hinge moments do not load them in the model), so
 the residual ``|y_k − y_meas,k|`` of a healthy actuator is zero up to rounding,
-whatever the turbulence or the stick. The threshold covers what is not modelled
+whatever the turbulence or the stick.
+
+A slower actuator is a parameter uncertainty, not a failure (issue 9: "actuator
+time constant", twice as slow): the chain is run twice, with τ and with
+``tau_max_factor`` · τ (the same rate-limited input r_k), and the residual is the
+distance of the measurement from the envelope [min(y_k, y'_k), max(y_k, y'_k)]
+(0 inside it). For a rate-limited move the two lags differ by R·Δτ (2.8° at
+56 °/s and Δτ = 0.05 s), more than the threshold; a stuck, runaway or floating
+surface leaves both. (For a lag time constant between the two the output is not
+exactly inside the envelope — e.g. after a short pulse — but the excess is a
+small part of the threshold: tests/monitor_test.py flies τ, 1.5 τ and 2 τ.) The threshold covers what is not modelled
 in the comparison itself: a one-frame misalignment of command and measurement
 (≤ R·dt per frame, 0.47° for canards/elevons, 0.83° for the rudder) and small
 measurement noise. A failure is declared when an up/down counter of frames over
@@ -50,7 +60,8 @@ class MonitorConfig:
 
     Attributes
     ----------
-    threshold_deg : residual |model − measured| that counts as a miss [deg], [0.2, 10].
+    threshold_deg : residual (distance of the measurement from the model envelope) that
+        counts as a miss [deg], [0.2, 10].
         1.5: three times the worst healthy residual of a one-frame misalignment (R·dt =
         0.47° at 56 °/s) and 1.8 × the rudder's (0.83°).
     persistence_frames : frames over the threshold (up/down counter) before a failure is
@@ -66,6 +77,9 @@ class MonitorConfig:
         free ("floating": no powered actuator moves it that fast), [1, 3]
     stop_tolerance_deg : distance from a travel stop that counts as on the stop [deg], [0.01, 2]
     tau_s : nominal actuator time constant [s], (0, 1] (FCS: 0.05)
+    tau_max_factor : slowest healthy actuator, as a multiple of ``tau_s``, [1, 4]: a lag
+        time constant in [τ, factor · τ] is no failure (2: the issue's "actuators twice
+        as slow"; 1: the nominal model only)
     rate_hz : monitor rate [Hz] = the loop's 120 Hz (the model is the 120 Hz discrete chain)
     """
 
@@ -77,6 +91,7 @@ class MonitorConfig:
     overspeed_fraction: float = field(default=1.15, metadata={"range": (1.0, 3.0)})
     stop_tolerance_deg: float = field(default=0.2, metadata={"range": (0.01, 2.0)})
     tau_s: float = field(default=ACTUATOR_TIME_CONSTANT_S, metadata={"range": (1e-3, 1.0)})
+    tau_max_factor: float = field(default=2.0, metadata={"range": (1.0, 4.0)})
     rate_hz: float = field(default=BASE_RATE_HZ, metadata={"range": (BASE_RATE_HZ, BASE_RATE_HZ)})
 
     def __post_init__(self):
@@ -93,7 +108,8 @@ class Failure:
     kind : estimated kind at declaration: ``"stuck"``, ``"runaway"``, ``"floating"`` or ``"slow"``
     t_s : time of declaration [s]
     position_deg : measured position at declaration [deg]
-    residual_deg : model − measured at declaration [deg]
+    residual_deg : model envelope − measured at declaration [deg] (the nearer edge of
+        [min(y, y'), max(y, y')], the nominal and the slowest healthy model)
     """
 
     surface: str
@@ -106,7 +122,7 @@ class Failure:
 class ActuatorMonitor:
     """Monitor of one actuator (nominal model, residual, persistence, kind)."""
 
-    __slots__ = ("surface", "cfg", "lo", "hi", "rate_dps", "dr", "a", "b", "r", "y", "hist", "count",
+    __slots__ = ("surface", "cfg", "lo", "hi", "rate_dps", "dr", "a", "b", "a2", "b2", "r", "y", "y2", "hist", "count",
                  "failure", "kind", "position_deg", "residual_deg", "c", "free", "cand", "cand_n")
 
     def __init__(self, surface: str, config: MonitorConfig | None = None, limits: tuple | None = None):
@@ -119,13 +135,15 @@ class ActuatorMonitor:
         self.dr = self.rate_dps * dt
         k = dt / self.cfg.tau_s
         self.a, self.b = k / (2.0 + k), (2.0 - k) / (2.0 + k)
+        k2 = dt / (self.cfg.tau_s * self.cfg.tau_max_factor)
+        self.a2, self.b2 = k2 / (2.0 + k2), (2.0 - k2) / (2.0 + k2)
         self.reset(0.0)
 
     def reset(self, position_deg: float) -> None:
         """Start (after trim, ``run_ic``): model states on the measured position, no failure."""
         p = float(position_deg) if math.isfinite(position_deg) else 0.0
         p = min(max(p, self.lo), self.hi)
-        self.r = self.y = p
+        self.r = self.y = self.y2 = p
         self.hist = [p] * (self.cfg.window_frames + 1)
         self.count = 0
         self.failure: Failure | None = None
@@ -165,9 +183,12 @@ class ActuatorMonitor:
         d = c - self.r
         dr = self.dr
         r = self.r + (dr if d > dr else -dr if d < -dr else d)
-        self.y = self.a * (r + self.r) + self.b * self.y
+        self.y = y = self.a * (r + self.r) + self.b * self.y
+        self.y2 = y2 = self.a2 * (r + self.r) + self.b2 * self.y2  # the slowest healthy actuator
         self.r = r
-        self.residual_deg = self.y - measured_deg
+        lo_env, hi_env = (y, y2) if y <= y2 else (y2, y)
+        self.residual_deg = (lo_env - measured_deg if measured_deg < lo_env else
+                             hi_env - measured_deg if measured_deg > hi_env else 0.0)
         if miss or abs(self.residual_deg) > self.cfg.threshold_deg:
             self.count += 1
         elif self.count > 0:

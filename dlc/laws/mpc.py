@@ -76,6 +76,8 @@ from dlc.laws.base import Commands, Measurement, PilotInput, SurfaceLimits, chec
 from dlc.laws.fastmpc.problem import M_THETA_GAMMA, build_problem
 from dlc.laws.fastmpc.solver import STATUS_MAX_ITER, STATUS_NAMES, FastMPCSolver
 from dlc.laws.dlc_front import DLCFrontEnd, check_sensor_config, is_sensed
+from dlc.laws.mpc_reserve import TargetReserve
+from dlc.laws.reserve import CanardReserveConfig
 from dlc.laws.trim_alpha import DEFAULT_WINDOW, check_window
 from dlc.linear_model import LinearModel, pitch_model
 from dlc.pilot.stick import StickConfig
@@ -164,6 +166,11 @@ class MPCConfig:
         ``gust_lag_s``) and the Kalman filter's measurement covariance from the set's
         noise (:func:`sensed_measurement_variances`) in place of ``rn``/``rn_gamma``;
         ``ideal`` (exact) changes nothing
+    reserve : canard authority reserve of the steady-state target
+        (:class:`dlc.laws.reserve.CanardReserveConfig`, the LQ law's; 3°): the target's
+        canard is kept inside the travel less ``reserve_deg`` by a prioritised target
+        (:mod:`dlc.laws.mpc_reserve`); the QP keeps the full travel as its hard
+        constraint. ``enabled=False``: the target clipped into the travel (the law before)
     """
 
     horizon: int = 5
@@ -195,6 +202,7 @@ class MPCConfig:
     stick: StickConfig = field(default_factory=StickConfig)
     limits: SurfaceLimits = field(default_factory=SurfaceLimits)
     sensors: object = None
+    reserve: CanardReserveConfig = field(default_factory=CanardReserveConfig)
 
     def __post_init__(self):
         N = self.horizon
@@ -238,6 +246,8 @@ class MPCConfig:
         if not isinstance(self.limits, SurfaceLimits):
             raise ValueError(f"limits must be a SurfaceLimits, got {type(self.limits).__name__}")
         check_sensor_config(self.sensors)
+        if not isinstance(self.reserve, CanardReserveConfig):
+            raise ValueError(f"reserve must be a CanardReserveConfig, got {type(self.reserve).__name__}")
 
     @property
     def dt_s(self) -> float:
@@ -419,6 +429,7 @@ class MPCLaw:
         self.rate_hz = float(self.config.rate_hz)
         self.dt_s = self.config.dt_s
         self.solver = _make_solver(design)
+        self.reserve = TargetReserve.from_design(design, self.config.reserve)  # issue 9: canard reserve of the target
         self.front = DLCFrontEnd(self.config.stick, self.config.trim_alpha_window, self.config.limits, "MPC",
                                  sensors=self.config.sensors, dt_s=self.dt_s)
         self.stick, self.alpha_trim = self.front.stick, self.front.alpha_trim
@@ -583,8 +594,9 @@ class MPCLaw:
         t = d.T_target @ rhs
         xr, ur = t[:nx], t[nx:]
         lo, hi = self._limits_dev()
-        # an unreachable target is clipped into the amplitude limits (the QP stays consistent)
-        ur = np.clip(ur, lo, hi)
+        # the target's canard kept inside its reserve (pitch balance first, the reference
+        # gives way; dlc.laws.mpc_reserve), then clipped into the amplitude limits
+        xr, ur = self.reserve.apply(xr, ur, rhs, lo, hi)
         self.xr, self.ur = xr, ur
         u_prev = self.u_dev
         t0 = time.perf_counter()
@@ -697,6 +709,7 @@ class MPCLaw:
             "mpc_residual": float(self.residual),
             "mpc_solve_us": float(self.solve_us),
             "mpc_source": float(self.source),
+            "mpc_reserve_active": float(self.reserve.active),
             "mpc_fallback_count": float(self.fallback_count),
             "mpc_lq_fallback_count": float(self.lq_fallback_count),
             "mpc_alpha_trim_smooth_rad": float(self.alpha_trim.value),
