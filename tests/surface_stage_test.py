@@ -100,3 +100,27 @@ def test_pilot_model_told_of_a_reversion_flies_the_conventional_strategy():
     assert dlc_p.law_kind == "conventional"
     for _ in range(30):  # from then on the same stick as a pilot flying the conventional law
         assert dlc_p(m).pitch_stick == conv_p(m).pitch_stick
+
+
+def _slow_actuators_flight(monitor_config=None):
+    from dlc.sim import Simulator
+    from dlc.study.perturb import apply_aircraft
+    from dlc.study.scenario import AircraftSection
+
+    sim = Simulator()
+    apply_aircraft(sim, AircraftSection(actuator_tau_scale=2.0))  # every surface lag 0.1 s (nominal 0.05 s)
+    st = SurfaceStage(monitor_config=monitor_config)
+    f = fly(IC, "lq", _pull, 7.0, sim=sim, surface_stage=st)
+    return f, st
+
+
+def test_twice_slower_actuators_are_no_failure():
+    """Issue 9: the actuator time constant is a parameter uncertainty the law flies on: the
+    monitor's slow-actuator envelope (τ … 2τ) declares nothing in a full-aft step."""
+    f, st = _slow_actuators_flight()
+    assert st.monitor.failures == {} and f.events == [] and not st.reverted
+    # the nominal model alone (the first monitor) declares a healthy slow surface failed: the test can fail
+    from dlc.laws.monitor import MonitorConfig
+
+    g, st1 = _slow_actuators_flight(MonitorConfig(tau_max_factor=1.0))
+    assert len(st1.monitor.failures) >= 1
