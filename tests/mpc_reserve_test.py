@@ -11,7 +11,7 @@ from dlc.laws.mpc_reserve import TargetReserve
 from dlc.laws.reserve import CanardReserveConfig
 
 MODEL = mpc_test.MODEL
-RES = math.radians(3.0)
+RES = math.radians(3.0)  # MPCConfig's default reserve
 
 
 def _target(design, d_hat, r_gamma=0.0):
@@ -79,7 +79,8 @@ def _fly_downdraft(reserve_enabled, alpha_wind_deg=-3.0, canard0_deg=10.0, n=600
     old = mpc_test.CANARD0
     mpc_test.CANARD0 = math.radians(canard0_deg)
     try:
-        law = MPCLaw(MODEL, MPCConfig(reserve=CanardReserveConfig(enabled=reserve_enabled)))
+        cfg = MPCConfig() if reserve_enabled else MPCConfig(reserve=CanardReserveConfig(enabled=False))
+        law = MPCLaw(MODEL, cfg)
         cmds = []
         orig = law.update
 

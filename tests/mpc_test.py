@@ -327,8 +327,12 @@ def test_gust_model_rejects_a_vertical_wind_through_the_prediction():
 @pytest.mark.parametrize("solver", ["fast", "osqp"])
 def test_qp_amplitude_limits_are_the_travel_about_the_engage_positions(solver):
     # engaged with the canard 5° below its +25° stop: the QP's plan (deviations from
-    # the engage positions) must respect the real travel, not the absolute ±limits
-    cfg = MPCConfig(solver=solver)
+    # the engage positions) must respect the real travel, not the absolute ±limits.
+    # The target's canard reserve (dlc.laws.mpc_reserve) is off: with it the step's canard
+    # peaks at 23.4–23.6°, and this test needs the QP's own limit active
+    from dlc.laws.reserve import CanardReserveConfig
+
+    cfg = MPCConfig(solver=solver, reserve=CanardReserveConfig(enabled=False))
     law = MPCLaw(MODEL, cfg)
     d = law.design.discrete
     u0 = np.array([math.radians(20.0), ELEV0])

@@ -167,10 +167,12 @@ class MPCConfig:
         noise (:func:`sensed_measurement_variances`) in place of ``rn``/``rn_gamma``;
         ``ideal`` (exact) changes nothing
     reserve : canard authority reserve of the steady-state target
-        (:class:`dlc.laws.reserve.CanardReserveConfig`, the LQ law's; 3°): the target's
+        (:class:`dlc.laws.reserve.CanardReserveConfig`, the LQ law's, 3°): the target's
         canard is kept inside the travel less ``reserve_deg`` by a prioritised target
         (:mod:`dlc.laws.mpc_reserve`); the QP keeps the full travel as its hard
-        constraint. ``enabled=False``: the target clipped into the travel (the law before)
+        constraint. (5° would cost the full-stick +3° γ step: its steady canard is
+        above +20°; docs/faults.md §9.) ``enabled=False``: the target clipped into the
+        travel (the law before)
     """
 
     horizon: int = 5

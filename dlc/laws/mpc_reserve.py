@@ -72,8 +72,11 @@ class TargetReserve:
 
     @classmethod
     def from_design(cls, design, config: CanardReserveConfig | None = None) -> "TargetReserve":
-        """From an :class:`dlc.laws.mpc.MPCDesign` (its discrete model and target weights)."""
+        """From an :class:`dlc.laws.mpc.MPCDesign` (its discrete model, target weights and,
+        unless ``config`` is given, its ``MPCConfig.reserve``)."""
         cfg = design.config
+        if config is None:
+            config = cfg.reserve
         A, B = design.discrete.A, design.discrete.B
         nx, m = A.shape[0], B.shape[1]
         Cr = np.zeros((3, nx))
