@@ -87,6 +87,8 @@ class DLCFrontEnd:
     stick, trim_alpha_window, limits, law_name : as the law's config
     sensors : the :class:`dlc.sensors.SensorConfig` the law flies on (None = truth)
     dt_s : the law's step [s] (for the estimators)
+    wind_tau_s : time constant of the wind-α filter [s] (:class:`~dlc.laws.estimation.WindAlphaEstimator`;
+        default :data:`WIND_TAU_S`)
 
     Attributes
     ----------
@@ -98,7 +100,7 @@ class DLCFrontEnd:
     """
 
     def __init__(self, stick: StickConfig, trim_alpha_window: int, limits: SurfaceLimits, law_name: str,
-                 sensors=None, dt_s: float = 1.0 / 120.0):
+                 sensors=None, dt_s: float = 1.0 / 120.0, wind_tau_s: float | None = None):
         self.stick_config = stick
         self.limits = limits
         self.law_name = law_name
@@ -118,8 +120,8 @@ class DLCFrontEnd:
             self.inertial = InertialEstimator(self.dt_s, var["theta_rad"], var["q_radps"], var["vertical_speed_mps"],
                                               var["nz_g"])
             vane_lag = max(sensors.alpha_vane.lag_s - sensors.ins.lag_s, 0.0)
-            self.wind = WindAlphaEstimator(WIND_TAU_S, self.dt_s, vane_lag_s=vane_lag,
-                                           lever_arm_m=sensors.alpha_vane.lever_arm_m)
+            self.wind = WindAlphaEstimator(WIND_TAU_S if wind_tau_s is None else wind_tau_s, self.dt_s,
+                                           vane_lag_s=vane_lag, lever_arm_m=sensors.alpha_vane.lever_arm_m)
         self.alpha_wind0_rad = 0.0
         self._reset_vane_monitor()
 

@@ -106,6 +106,48 @@ class _Lowpass:
         return y
 
 
+@lru_cache(maxsize=256)
+def butterworth2_lowpass(cutoff_hz: float, dt_s: float) -> tuple[tuple[float, float, float], tuple[float, float]]:
+    """((b₀, b₁, b₂), (a₁, a₂)) of the Tustin discretisation (``scipy.signal.cont2discrete``)
+    of the second-order Butterworth low-pass ω_c² / (s² + √2 ω_c s + ω_c²), ω_c = 2π ``cutoff_hz``
+    (``scipy.signal.butter``, analog): unity DC gain, −40 dB/decade above the cut-off."""
+    if not (isinstance(cutoff_hz, (int, float)) and math.isfinite(cutoff_hz) and cutoff_hz > 0.0):
+        raise ValueError(f"cutoff_hz must be a positive frequency [Hz], got {cutoff_hz!r}")
+    if not (isinstance(dt_s, (int, float)) and math.isfinite(dt_s) and dt_s > 0.0):
+        raise ValueError(f"dt_s must be a positive time step [s], got {dt_s!r}")
+    if cutoff_hz >= 0.5 / dt_s:
+        raise ValueError(f"cutoff_hz must be below the Nyquist frequency {0.5 / dt_s:g} Hz, got {cutoff_hz!r}")
+    b, a = signal.butter(2, 2.0 * math.pi * cutoff_hz, btype="low", analog=True)
+    num, den, _ = signal.cont2discrete((b, a), dt_s, method="bilinear")
+    num, den = np.ravel(num), np.ravel(den)
+    return (float(num[0]), float(num[1]), float(num[2])), (float(den[1]), float(den[2]))
+
+
+class Lowpass2:
+    """Scalar second-order Butterworth low-pass (coefficients from :func:`butterworth2_lowpass`),
+    direct form I; starts in steady state on its first input (or at :meth:`reset`)."""
+
+    __slots__ = ("b", "a", "x1", "x2", "y1", "y2")
+
+    def __init__(self, cutoff_hz: float, dt_s: float):
+        self.b, self.a = butterworth2_lowpass(cutoff_hz, dt_s)
+        self.x1 = self.x2 = self.y1 = self.y2 = math.nan
+
+    def reset(self, value: float) -> None:
+        self.x1 = self.x2 = self.y1 = self.y2 = float(value)
+
+    def update(self, x: float) -> float:
+        if self.y1 != self.y1:  # first sample: start in steady state
+            self.reset(x)
+            return x
+        b0, b1, b2 = self.b
+        a1, a2 = self.a
+        y = b0 * x + b1 * self.x1 + b2 * self.x2 - a1 * self.y1 - a2 * self.y2
+        self.x2, self.x1 = self.x1, x
+        self.y2, self.y1 = self.y1, y
+        return y
+
+
 def vane_alpha_at_cg(alpha_vane_rad: float, q_radps: float, speed_mps: float, lever_arm_m: float) -> float:
     """The vane's α referred to the c.g.: α_vane + q·l/V (the vane, ``lever_arm_m``
     ahead of the c.g., sees α − q·l/V in a pitch rate q). NaN for V ≤ 1 m/s."""

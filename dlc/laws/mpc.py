@@ -76,6 +76,7 @@ from dlc.laws.base import Commands, Measurement, PilotInput, SurfaceLimits, chec
 from dlc.laws.fastmpc.problem import M_THETA_GAMMA, build_problem
 from dlc.laws.fastmpc.solver import STATUS_MAX_ITER, STATUS_NAMES, FastMPCSolver
 from dlc.laws.dlc_front import DLCFrontEnd, check_sensor_config, is_sensed
+from dlc.laws.estimation import Lowpass2
 from dlc.laws.trim_alpha import DEFAULT_WINDOW, check_window
 from dlc.linear_model import LinearModel, pitch_model
 from dlc.pilot.stick import StickConfig
@@ -84,6 +85,10 @@ from dlc.pilot.stick import StickConfig
 STATES = ("alpha_rad", "q_radps", "theta_rad")
 #: input names of the prediction model
 INPUTS = ("canard_rad", "elevator_rad")
+#: states of the design model the law set asks for (:mod:`dlc.laws.registry`): the prediction
+#: model's and the airspeed, whose column of A is the effect of a measured airspeed change
+#: (``speed_model``)
+MODEL_STATES = STATES + ("speed_mps",)
 SOLVERS = ("fast", "osqp")
 
 
@@ -167,9 +172,9 @@ class MPCConfig:
     """
 
     horizon: int = 5
-    rate_hz: float = 30.0
-    q_theta: float = 400.0
-    q_gamma: float = 100.0
+    rate_hz: float = 60.0
+    q_theta: float = 800.0
+    q_gamma: float = 400.0
     r_canard: float = 1.0
     r_elevator: float = 2.0
     kappa: float = 1e-4
@@ -183,6 +188,9 @@ class MPCConfig:
     rn: tuple = (1e-6, 1e-6, 1e-6)
     gust_model: bool = True
     gust_lag_s: float = 0.05
+    speed_model: bool = True
+    speed_cutoff_hz: float = 2.0
+    wind_tau_s: float = 0.06
     measure_gamma: bool = True
     qn_gamma: float = 1e-7
     rn_gamma: float = 1e-6
@@ -191,7 +199,7 @@ class MPCConfig:
     target_dyn_weight: float = 1e4
     target_q_weight: float = 1e-4
     solver: str = "fast"
-    trim_alpha_window: int = DEFAULT_WINDOW // 4  # 2000 samples at 120 Hz = 500 at 30 Hz (16.66 s)
+    trim_alpha_window: int = DEFAULT_WINDOW // 2  # 2000 samples at 120 Hz = 1000 at 60 Hz (16.66 s)
     stick: StickConfig = field(default_factory=StickConfig)
     limits: SurfaceLimits = field(default_factory=SurfaceLimits)
     sensors: object = None
@@ -221,6 +229,10 @@ class MPCConfig:
         if not isinstance(self.gust_model, bool):
             raise ValueError(f"gust_model must be a bool, got {self.gust_model!r}")
         _finite("gust_lag_s", self.gust_lag_s, 0.0, 2.0)
+        if not isinstance(self.speed_model, bool):
+            raise ValueError(f"speed_model must be a bool, got {self.speed_model!r}")
+        _finite("speed_cutoff_hz", self.speed_cutoff_hz, 0.05, 0.4 * float(self.rate_hz))
+        _finite("wind_tau_s", self.wind_tau_s, 0.0, 2.0, lo_open=True)
         if not isinstance(self.measure_gamma, bool):
             raise ValueError(f"measure_gamma must be a bool, got {self.measure_gamma!r}")
         _finite("qn_gamma", self.qn_gamma, 0.0, 1e10, lo_open=True)
@@ -274,6 +286,7 @@ class MPCDesign:
     T_target: np.ndarray
     config: MPCConfig
     E_gust: np.ndarray = None
+    E_speed: np.ndarray = None
 
 
 def design_mpc(model: LinearModel, config: MPCConfig | None = None) -> MPCDesign:
@@ -312,11 +325,18 @@ def design_mpc(model: LinearModel, config: MPCConfig | None = None) -> MPCDesign
     # the continuous model, without the kinematic θ̇ = q row): one more ZOH input
     e_c = np.zeros(pm.A.shape[0])
     e_c[:2] = m3.A[:2, 0]
-    pme = LinearModel(pm.A, np.column_stack([pm.B, e_c]), pm.state_names, pm.input_names + ("alpha_wind_rad",),
-                      None, dict(pm.operating_point))
+    # the airspeed change acts on the α̇ and q̇ rows through the speed column of the model
+    # (lift and moment ∝ V²); zero when the design model has no speed state
+    s_c = np.zeros(pm.A.shape[0])
+    if "speed_mps" in model.state_names:
+        iv = model.state_names.index("speed_mps")
+        s_c[:2] = model.A[[model.state_names.index("alpha_rad"), model.state_names.index("q_radps")], iv]
+    pme = LinearModel(pm.A, np.column_stack([pm.B, e_c, s_c]), pm.state_names,
+                      pm.input_names + ("alpha_wind_rad", "speed_mps"), None, dict(pm.operating_point))
     dme = pme.discretize(dt)
     dm = LinearModel(dme.A, dme.B[:, :2], pm.state_names, pm.input_names, dt, dict(pm.operating_point))
     E_gust = dme.B[:, 2].copy()
+    E_speed = dme.B[:, 3].copy()
     A, B = dm.A, dm.B
     nx, m = A.shape[0], 2
     pb = build_problem(A, B, np.diag([cfg.q_theta, cfg.q_gamma]), np.diag([cfg.r_canard, cfg.r_elevator]),
@@ -355,7 +375,7 @@ def design_mpc(model: LinearModel, config: MPCConfig | None = None) -> MPCDesign
     Ms = np.block([[A - np.eye(nx), B], [Cr, np.zeros((3, m))]])
     W = np.diag([cfg.target_dyn_weight] * nx + [1.0, cfg.target_q_weight, 1.0])
     T = np.linalg.pinv(W @ Ms) @ W
-    return MPCDesign(m3, dm, pb, Ae, Be, Ce, M_kf, K_kf, T, cfg, E_gust)
+    return MPCDesign(m3, dm, pb, Ae, Be, Ce, M_kf, K_kf, T, cfg, E_gust, E_speed)
 
 
 def sensed_measurement_variances(sensors, dt_s: float, speed_mps: float) -> dict[str, float]:
@@ -420,7 +440,7 @@ class MPCLaw:
         self.dt_s = self.config.dt_s
         self.solver = _make_solver(design)
         self.front = DLCFrontEnd(self.config.stick, self.config.trim_alpha_window, self.config.limits, "MPC",
-                                 sensors=self.config.sensors, dt_s=self.dt_s)
+                                 sensors=self.config.sensors, dt_s=self.dt_s, wind_tau_s=self.config.wind_tau_s)
         self.stick, self.alpha_trim = self.front.stick, self.front.alpha_trim
         self.sensed = self.front.sensed
         #: seconds of samples the law wants through :meth:`observe` before engage (sensed)
@@ -458,6 +478,9 @@ class MPCLaw:
         self.source = 0  # 0 mpc, 1 shifted plan, 2 lq, 3 hold
         self.alpha_wind0_rad = 0.0  # α_air − α_ground at engage
         self.alpha_wind_rad = 0.0  # lagged α_w − α_w0 (gust_model)
+        self.speed0_mps = math.nan  # airspeed at engage (speed_model)
+        self.dspeed_mps = 0.0  # airspeed change since engage, low-passed (speed_model)
+        self._speed_lp = Lowpass2(self.config.speed_cutoff_hz, self.dt_s)
 
     def set_stick_mode(self, mode: str) -> None:
         """Switch the stick mode in flight ("delta" | "setpoint"); set-point →
@@ -494,6 +517,9 @@ class MPCLaw:
             if math.isfinite(a_gnd):
                 self.alpha_wind0_rad = float(meas.alpha_rad - a_gnd)  # the state α is α_ground + α_w0
         self.alpha_bias_rad = float(meas.alpha_rad - a_trim)
+        if math.isfinite(meas.speed_mps):
+            self.speed0_mps = float(meas.speed_mps)
+            self._speed_lp.reset(0.0)
         self.stick = self.front.stick
         self.theta0_rad = ep.theta0_rad
         self.gamma0_rad = ep.gamma0_rad
@@ -577,8 +603,16 @@ class MPCLaw:
         r_gamma = self.gamma_ref_rad - self.gamma0_rad
         if self.ng:
             r_gamma -= xe[2 * nx]
+        if cfg.speed_model and d.E_speed is not None:
+            v = meas.speed_mps - self.speed0_mps
+            if math.isfinite(v):  # held otherwise
+                self.dspeed_mps = self._speed_lp.update(v)
+        w_known = np.zeros(nx)  # the measured disturbances, held over the horizon
         if cfg.gust_model:
-            d_hat = d_hat + d.E_gust * self.alpha_wind_rad  # the gust as a known disturbance (held over N)
+            w_known += d.E_gust * self.alpha_wind_rad
+        if cfg.speed_model and d.E_speed is not None:
+            w_known += d.E_speed * self.dspeed_mps
+        d_hat = d_hat + w_known
         rhs = np.concatenate([-d_hat, [r_theta - r_gamma, 0.0, r_theta]])
         t = d.T_target @ rhs
         xr, ur = t[:nx], t[nx:]
@@ -622,8 +656,7 @@ class MPCLaw:
         self.u_dev = u
         # Kalman time update with the applied command (4.18) (and the measured gust)
         self.xe = d.Ae @ self.xe + d.Be @ u
-        if cfg.gust_model:
-            self.xe[:nx] += d.E_gust * self.alpha_wind_rad
+        self.xe[:nx] += w_known
         return self._commands()
 
     def _fallback(self, meas, pilot) -> np.ndarray:
