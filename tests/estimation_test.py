@@ -167,3 +167,25 @@ def test_validity_guard_output_is_finite_after_one_valid_sample(corruptions):
     assert set(bad) == {f for f, _ in corruptions}
     for f in GUARDED_FIELDS:
         assert math.isfinite(getattr(out, f))
+
+
+def test_butterworth2_lowpass_matches_the_analytic_magnitude():
+    """|H| of the discrete second-order Butterworth low-pass against 1/√(1 + (f/f_c)⁴) (the
+    analytic Butterworth magnitude, bilinear frequency warping small well below Nyquist):
+    unity DC gain, −3 dB at f_c, −40 dB/decade above it."""
+    from dlc.laws.estimation import Lowpass2, butterworth2_lowpass
+
+    dt, fc = 1.0 / 60.0, 2.0
+    (b0, b1, b2), (a1, a2) = butterworth2_lowpass(fc, dt)
+    for f in (0.0, 0.5, 2.0, 6.0):
+        z = np.exp(-2j * math.pi * f * dt)
+        h = abs((b0 + b1 * z + b2 * z * z) / (1 + a1 * z + a2 * z * z))
+        assert h == pytest.approx(1.0 / math.sqrt(1.0 + (f / fc) ** 4), rel=0.06), f
+    lp = Lowpass2(fc, dt)
+    assert lp.update(0.3) == 0.3  # starts in steady state
+    ys = [lp.update(1.3) for _ in range(200)]
+    assert ys[-1] == pytest.approx(1.3, abs=1e-9)
+    assert max(ys) == pytest.approx(1.3 + 0.0432, abs=0.005)  # the Butterworth step overshoot, 4.3 %
+    for bad in ((0.0, dt), (fc, 0.0), (30.0, dt), (math.nan, dt)):
+        with pytest.raises(ValueError):
+            butterworth2_lowpass(*bad)

@@ -1,6 +1,7 @@
 """Tests of the MPC DLC law (dlc.laws.mpc): Kalman integral action, target,
 fallback, limits, registry, and one closed loop on the nonlinear aircraft."""
 
+import dataclasses
 import math
 from dataclasses import fields
 
@@ -64,11 +65,12 @@ def _fly(law, n, stick, disturbance=None, plant=None, gamma_offset=None):
 
 def test_offset_free_tracking_with_a_constant_disturbance():
     law = MPCLaw(MODEL, MPCConfig())
-    dist = np.array([0.0005, 0.003, 0.0])  # constant α and q disturbance per sample
-    g, th, u = _fly(law, 900, lambda k: 1.0 if k >= 15 else 0.0, lambda k: dist if k >= 120 else 0.0)
-    # Δγ reference 3°, Δθ reference 0: reached before the disturbance, and again after it
-    assert abs(math.degrees(g[110]) - 3.0) < 0.1
-    assert abs(math.degrees(th[110])) < 0.1
+    n = law.rate_hz / 30.0  # samples per 30 Hz sample (the times below are in 30 Hz samples)
+    dist = np.array([0.0005, 0.003, 0.0]) / n  # constant α and q disturbance per sample (the same per second)
+    g, th, u = _fly(law, int(900 * n), lambda k: 1.0 if k >= 15 * n else 0.0, lambda k: dist if k >= 120 * n else 0.0)
+    # Δγ reference 3°, Δθ reference 0: reached before the disturbance (3.67 s), and again after it
+    assert abs(math.degrees(g[int(110 * n)]) - 3.0) < 0.1
+    assert abs(math.degrees(th[int(110 * n)])) < 0.1
     assert abs(math.degrees(g[-1]) - 3.0) < 0.01
     assert abs(math.degrees(th[-1])) < 0.01
     # the disturbance estimate took the constant disturbance
@@ -81,12 +83,13 @@ def test_offset_free_in_the_measured_gamma_under_a_vertical_wind(measure_gamma):
     # a steady downdraft: the measured (ground-relative) γ is the model's θ − α minus w/V
     off = -math.atan2(3.0, 95.0)
     law = MPCLaw(MODEL, MPCConfig(measure_gamma=measure_gamma))
-    g, th, u = _fly(law, 600, lambda k: 0.0, gamma_offset=lambda k: off if k >= 30 else 0.0)
+    n = round(law.rate_hz)  # samples per second
+    g, th, u = _fly(law, 20 * n, lambda k: 0.0, gamma_offset=lambda k: off if k >= n else 0.0)
     if measure_gamma:
         # the filter finds the offset (d_γ) and the target moves α so that the measured γ returns
         assert abs(law.xe[2 * law.nx] - off) < 1e-6
         assert abs(math.degrees(g[-1])) < 0.01
-        assert abs(math.degrees(g[29 + 90])) < 0.5 * abs(math.degrees(off))  # half recovered within 3 s
+        assert abs(math.degrees(g[n - 1 + 3 * n])) < 0.5 * abs(math.degrees(off))  # half recovered within 3 s
     else:
         # the thesis' filter holds θ − α: the measured γ keeps the whole offset
         assert abs(math.degrees(g[-1]) - math.degrees(off)) < 0.01
@@ -200,8 +203,13 @@ def _nonlinear_step(config=None, stick=1.0):
     return t, g, th, laws[0]
 
 
-@pytest.mark.parametrize("config, stick", [(None, 1.0), (MPCConfig(model_actuators=False), -1.0),
-                                           (MPCConfig(rate_hz=120.0), -1.0)])
+@pytest.mark.parametrize("config, stick", [(None, 1.0),
+                                           # the thesis' 3-state model at the thesis' 30 Hz with the weights of
+                                           # that era (with the default 800/400 it departs: docs/mpc.md)
+                                           (MPCConfig(model_actuators=False, rate_hz=30.0, trim_alpha_window=500,
+                                                      q_theta=400.0, q_gamma=100.0), -1.0),
+                                           (MPCConfig(rate_hz=120.0, trim_alpha_window=2000, q_theta=400.0,
+                                                      q_gamma=100.0), -1.0)])
 def test_nonlinear_aircraft_tracks_a_gamma_step_with_small_theta_change(config, stick):
     t, g, th, law = _nonlinear_step(config, stick)
     sgn = np.sign(stick)
@@ -349,3 +357,110 @@ def test_qp_amplitude_limits_are_the_travel_about_the_engage_positions(solver):
         peak = max(peak, u[0])
         x = d.A @ x + d.B @ (u - u0)
     assert peak > math.radians(24.0)  # the canard limit was active (the test tests something)
+
+
+# ------------------------------------------------------------------ the airspeed as a measured disturbance
+#: lift ∝ V²: a +1 m/s airspeed change adds 2 g/V² [1/s] to −α̇ (level flight, small angles;
+#: the classical Z_u term), and nothing to the moment here
+V_TRIM = 95.0
+Z_V = -2.0 * 9.80665 / V_TRIM ** 2
+
+
+def _speed_model():
+    from dlc.linear_model import LinearModel
+
+    m3 = buildup_model(with_theta=True)
+    A = np.zeros((4, 4))
+    A[:3, :3] = m3.A
+    A[0, 3] = Z_V
+    B = np.zeros((4, 2))
+    B[:3] = m3.B
+    return LinearModel(A, B, m3.state_names + ("speed_mps",), m3.input_names)
+
+
+def test_speed_column_is_discretised_with_the_model():
+    """E_speed = ∫₀^Ts e^{Aτ} dτ · a_V (ZOH of the speed column), against scipy's expm of the augmented
+    matrix; zero when the design model has no speed state."""
+    import scipy.linalg
+
+    cfg = MPCConfig(model_actuators=False)
+    d = design_mpc(_speed_model(), cfg)
+    A3 = buildup_model(with_theta=True).A
+    aug = np.zeros((4, 4))
+    aug[:3, :3] = A3
+    aug[:3, 3] = [Z_V, 0.0, 0.0]
+    e = scipy.linalg.expm(aug * cfg.dt_s)[:3, 3]
+    assert np.allclose(d.E_speed, e, rtol=1e-9, atol=1e-15)
+    assert d.E_speed[0] < 0.0
+    assert not np.any(design_mpc(MODEL, cfg).E_speed)
+
+
+def _fly_speed_step(config, dv=lambda t: 5.0 if t >= 1.0 else 0.0):
+    """The law on its own 3-state discrete model, the plant also driven by the true speed effect
+    E_speed ΔV; the measured airspeed changes by ``dv(t)`` [m/s]. Returns the measured Δγ [rad]."""
+    law = MPCLaw(design_mpc(_speed_model(), config))
+    d = law.design
+    E = design_mpc(_speed_model(), dataclasses.replace(config, speed_model=True)).E_speed
+    A, B = d.discrete.A, d.discrete.B
+    x = np.zeros(A.shape[0])
+    u0 = np.array([CANARD0, ELEV0])
+    u = u0.copy()
+    law.reset(_meas(0.0, x, u))
+    n = round(law.rate_hz)
+    g = []
+    for k in range(12 * n):
+        dv_k = dv(k * law.dt_s)
+        m = dataclasses.replace(_meas(k * law.dt_s, x, u), speed_mps=V_TRIM + dv_k)
+        c = law.update(m, PilotInput(pitch_stick=0.0))
+        u = np.array([c.canard_rad, c.elevator_rad])
+        x = A @ x + B @ (u - u0) + E * dv_k
+        g.append(x[2] - x[0])
+    return np.array(g), law
+
+
+def test_measured_airspeed_change_is_cancelled_by_the_feedforward():
+    """A slow airspeed oscillation (a headwind gust's extra lift, 3 m/s at 0.2 Hz, the band where the
+    light-turbulence γ variance sits): with the speed model the law moves the surfaces with the measured
+    airspeed and γ hardly moves; without it the slow disturbance estimate and the γ feedback have to
+    find the lift first. After a speed step both end offset-free."""
+    cfg = MPCConfig(model_actuators=False)
+    wave = lambda t: 3.0 * math.sin(2.0 * math.pi * 0.2 * t) if t >= 1.0 else 0.0  # noqa: E731
+    g_on, law = _fly_speed_step(cfg, wave)
+    g_off, _ = _fly_speed_step(dataclasses.replace(cfg, speed_model=False), wave)
+    rms_on, rms_off = np.sqrt(np.mean(np.degrees(g_on) ** 2)), np.sqrt(np.mean(np.degrees(g_off) ** 2))
+    assert rms_off > 0.01  # the unmodelled lift moves γ
+    assert rms_on < 0.3 * rms_off  # measured 0.21: the 2 Hz low-pass on the airspeed lags the lift by ≈ 8° here
+    assert law.fallback_count == 0
+    g_step, law = _fly_speed_step(cfg)
+    assert abs(math.degrees(g_step[-1])) < 0.01
+    assert law.dspeed_mps == pytest.approx(5.0, abs=1e-6)  # the low-passed change settled
+
+
+def test_a_non_finite_airspeed_holds_the_speed_disturbance():
+    cfg = MPCConfig(model_actuators=False)
+    law = MPCLaw(design_mpc(_speed_model(), cfg))
+    x, u = np.zeros(3), np.array([CANARD0, ELEV0])
+    law.reset(_meas(0.0, x, u))
+    for k in range(1, 120):
+        law.update(dataclasses.replace(_meas(k * law.dt_s, x, u), speed_mps=V_TRIM + 2.0), PilotInput())
+    held = law.dspeed_mps
+    assert held == pytest.approx(2.0, abs=1e-3)
+    c = law.update(dataclasses.replace(_meas(1.0, x, u), speed_mps=math.nan), PilotInput())
+    assert law.dspeed_mps == held and math.isfinite(c.canard_rad) and math.isfinite(c.elevator_rad)
+
+
+def test_the_mpc_flies_its_own_wind_filter_on_sensed_signals():
+    """The MPC's front end low-passes the wind α with ``MPCConfig.wind_tau_s``; the LQ keeps the shared default."""
+    from dlc.laws.dlc_front import WIND_TAU_S
+    from dlc.laws.lq import LQConfig, LQLaw, design_lq
+    from dlc.sensors import sensor_config
+
+    typ = sensor_config("typical")
+    law = MPCLaw(MODEL, MPCConfig(sensors=typ, wind_tau_s=0.045))
+    assert law.front.wind.tau_s == 0.045
+    lq = LQLaw(design_lq(MODEL, LQConfig(sensors=typ)))
+    assert lq.front.wind.tau_s == WIND_TAU_S
+    with pytest.raises(ValueError, match="wind_tau_s"):
+        MPCConfig(wind_tau_s=0.0)
+    with pytest.raises(ValueError, match="speed_cutoff_hz"):
+        MPCConfig(speed_cutoff_hz=50.0)
