@@ -173,8 +173,8 @@ class MPCConfig:
 
     horizon: int = 5
     rate_hz: float = 60.0
-    q_theta: float = 800.0
-    q_gamma: float = 400.0
+    q_theta: float = 400.0
+    q_gamma: float = 100.0
     r_canard: float = 1.0
     r_elevator: float = 2.0
     kappa: float = 1e-4
@@ -190,7 +190,7 @@ class MPCConfig:
     gust_lag_s: float = 0.05
     speed_model: bool = True
     speed_cutoff_hz: float = 2.0
-    wind_tau_s: float = 0.06
+    wind_tau_s: float = 0.05
     measure_gamma: bool = True
     qn_gamma: float = 1e-7
     rn_gamma: float = 1e-6
