@@ -170,9 +170,9 @@ def test_validity_guard_output_is_finite_after_one_valid_sample(corruptions):
 
 
 def test_butterworth2_lowpass_matches_the_analytic_magnitude():
-    """|H| of the discrete second-order Butterworth low-pass against 1/√(1 + (f/f_c)⁴) (the
-    analytic Butterworth magnitude, bilinear frequency warping small well below Nyquist):
-    unity DC gain, −3 dB at f_c, −40 dB/decade above it."""
+    """|H| of the discrete second-order Butterworth low-pass against the analytic Butterworth
+    magnitude 1/√(1 + (f_a/f_c)⁴) at the bilinear transform's warped frequency
+    f_a = tan(π f Δt)/(π Δt): unity DC gain, −3 dB near f_c, −40 dB/decade above it."""
     from dlc.laws.estimation import Lowpass2, butterworth2_lowpass
 
     dt, fc = 1.0 / 60.0, 2.0
@@ -180,7 +180,8 @@ def test_butterworth2_lowpass_matches_the_analytic_magnitude():
     for f in (0.0, 0.5, 2.0, 6.0):
         z = np.exp(-2j * math.pi * f * dt)
         h = abs((b0 + b1 * z + b2 * z * z) / (1 + a1 * z + a2 * z * z))
-        assert h == pytest.approx(1.0 / math.sqrt(1.0 + (f / fc) ** 4), rel=0.06), f
+        fa = math.tan(math.pi * f * dt) / (math.pi * dt)
+        assert h == pytest.approx(1.0 / math.sqrt(1.0 + (fa / fc) ** 4), rel=1e-9), f
     lp = Lowpass2(fc, dt)
     assert lp.update(0.3) == 0.3  # starts in steady state
     ys = [lp.update(1.3) for _ in range(200)]

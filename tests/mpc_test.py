@@ -204,12 +204,9 @@ def _nonlinear_step(config=None, stick=1.0):
 
 
 @pytest.mark.parametrize("config, stick", [(None, 1.0),
-                                           # the thesis' 3-state model at the thesis' 30 Hz with the weights of
-                                           # that era (with the default 800/400 it departs: docs/mpc.md)
-                                           (MPCConfig(model_actuators=False, rate_hz=30.0, trim_alpha_window=500,
-                                                      q_theta=400.0, q_gamma=100.0), -1.0),
-                                           (MPCConfig(rate_hz=120.0, trim_alpha_window=2000, q_theta=400.0,
-                                                      q_gamma=100.0), -1.0)])
+                                           # the thesis' 3-state model at the thesis' 30 Hz (it loses margin above)
+                                           (MPCConfig(model_actuators=False, rate_hz=30.0, trim_alpha_window=500), -1.0),
+                                           (MPCConfig(rate_hz=120.0, trim_alpha_window=2000), -1.0)])
 def test_nonlinear_aircraft_tracks_a_gamma_step_with_small_theta_change(config, stick):
     t, g, th, law = _nonlinear_step(config, stick)
     sgn = np.sign(stick)
