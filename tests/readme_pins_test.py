@@ -130,16 +130,16 @@ def test_disturbance_variance_pins(tmp_path, capsys):
     ctx = "LQ 0.0004 / 0.0091 deg²"
     pin(vl["lq"]["gamma_var_deg2"], "0.0004", ctx)
     pin(li["lq"]["gamma_var_deg2"], "0.0091", ctx)
-    ctx = "MPC 0.0003 / 0.0046 deg²"
-    pin(vl["mpc"]["gamma_var_deg2"], "0.0003", ctx)
-    pin(li["mpc"]["gamma_var_deg2"], "0.0046", ctx)
+    ctx = "MPC 0.0002 / 0.0028 deg²"
+    pin(vl["mpc"]["gamma_var_deg2"], "0.0002", ctx)
+    pin(li["mpc"]["gamma_var_deg2"], "0.0028", ctx)
     ctx = "conventional law\n0.13 / 1.13 deg²"
     pin(vl["conventional"]["gamma_var_deg2"], "0.13", ctx)
     pin(li["conventional"]["gamma_var_deg2"], "1.13", ctx)
     vs = js["wind_step_vertical"]
-    ctx = "mean γ change LQ −0.013°, MPC −0.011°"
+    ctx = "mean γ change LQ −0.013°, MPC −0.009°"
     pin(vs["lq"]["gamma_mean_deg"], "−0.013", ctx)
-    pin(vs["mpc"]["gamma_mean_deg"], "−0.011", ctx)
+    pin(vs["mpc"]["gamma_mean_deg"], "−0.009", ctx)
     pin(vs["conventional"]["gamma_mean_deg"], "−1.80", "conventional −1.80°")
 
 
@@ -227,9 +227,9 @@ def test_sensed_still_air_pins(law, capsys):
 
 @pytest.mark.slow
 def test_degraded_still_air_pins(capsys):
-    ctx = "`degraded` sensors, still air: canard rate RMS LQ 6.13, MPC 5.04 °/s"
+    ctx = "`degraded` sensors, still air: canard rate RMS LQ 6.13, MPC 6.04 °/s"
     pin(_still_air_canard_rms("lq", 1, capsys, "degraded"), "6.13", ctx)
-    pin(_still_air_canard_rms("mpc", 1, capsys, "degraded"), "5.04", ctx)
+    pin(_still_air_canard_rms("mpc", 1, capsys, "degraded"), "6.04", ctx)
 
 
 
