@@ -258,13 +258,13 @@ def _sensed_study(sensors: str, tmp_path, capsys) -> dict:
 def test_sensed_study_typical_pins(tmp_path, capsys):
     js = _sensed_study("typical", tmp_path, capsys)
     for law, txt, lo, hi, ctx in (("lq", "3.03", "2.50", "3.83", "σ along LQ **3.03 m** (CI 2.50 … 3.83)"),
-                                  ("mpc", "2.79", "2.33", "3.37", "MPC **2.79 m** (2.33 … 3.37)"),
+                                  ("mpc", "2.54", "2.19", "3.05", "MPC **2.54 m** (2.19 … 3.05)"),
                                   ("conventional", "40.9", "32.8", "50.8", "conventional 40.9 m (32.8 … 50.8)")):
         pin(js[law]["touchdown_along_sd_m"], txt, ctx)
         pin(js[law]["touchdown_along_sd_ci_m"][0], lo, ctx)
         pin(js[law]["touchdown_along_sd_ci_m"][1], hi, ctx)
-    ctx = "−37.8 m (LQ) and −38.1 m (MPC), both CIs excluding 0"
-    for law, txt in (("lq", "−37.8"), ("mpc", "−38.1")):
+    ctx = "−37.8 m (LQ) and −38.3 m (MPC), both CIs excluding 0"
+    for law, txt in (("lq", "−37.8"), ("mpc", "−38.3")):
         along = js["paired"][f"{law}_vs_conventional"]["along"]
         pin(along["sd_diff"], txt, ctx)
         assert along["sd_diff_excludes_zero"]
