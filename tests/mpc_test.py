@@ -461,3 +461,16 @@ def test_the_mpc_flies_its_own_wind_filter_on_sensed_signals():
         MPCConfig(wind_tau_s=0.0)
     with pytest.raises(ValueError, match="speed_cutoff_hz"):
         MPCConfig(speed_cutoff_hz=50.0)
+
+
+def test_the_law_rate_is_not_faster_than_its_sensors():
+    """60 Hz on exact signals and on `typical` (vane and INS at 60 Hz); the 40 Hz `degraded` set
+    flies the thesis' 30 Hz, with the α_trim window scaled to the same 16.66 s."""
+    from dlc.laws.mpc import build_mpc_laws
+    from dlc.sensors import sensor_config
+
+    for sens, hz in ((None, 60.0), (sensor_config("ideal"), 60.0), (sensor_config("typical"), 60.0),
+                     (sensor_config("degraded"), 30.0)):
+        law = build_mpc_laws(MODEL, None, MPCConfig(sensors=sens))[0]
+        assert law.rate_hz == hz, sens
+        assert law.config.trim_alpha_window / law.rate_hz == pytest.approx(1000 / 60.0)

@@ -742,12 +742,30 @@ class MPCLaw:
 # ---------------------------------------------------------------------------
 
 
+#: the MPC's rate when its sensors are slower than ``MPCConfig.rate_hz`` (the thesis' 30 Hz): at 60 Hz on
+#: the 40 Hz ``degraded`` vane and INS one landing of 36 departed from its path (docs/mpc.md)
+SLOW_SENSOR_RATE_HZ = 30.0
+
+
+def rate_for_sensors(cfg: MPCConfig) -> MPCConfig:
+    """``cfg`` unchanged when its sensor set (if sensed) delivers the α vane and the INS at least at
+    ``cfg.rate_hz``; else at :data:`SLOW_SENSOR_RATE_HZ` (``trim_alpha_window`` scaled to keep its time)."""
+    sens = cfg.sensors
+    if not is_sensed(sens) or cfg.rate_hz <= SLOW_SENSOR_RATE_HZ:
+        return cfg
+    if min(sens.alpha_vane.rate_hz, sens.ins.rate_hz) >= cfg.rate_hz:
+        return cfg
+    window = max(1, round(cfg.trim_alpha_window * SLOW_SENSOR_RATE_HZ / cfg.rate_hz))
+    return dataclasses.replace(cfg, rate_hz=SLOW_SENSOR_RATE_HZ, trim_alpha_window=window)
+
+
 def build_mpc_laws(model: LinearModel, trim=None, config: MPCConfig | None = None) -> list:
     """[MPCLaw, AutoThrottle, LateralLaw], the MPC law designed from ``model`` (our
     linearisation at the trim, states :data:`STATES`, inputs :data:`INPUTS`; made
-    by the caller, :func:`dlc.flight.build_laws`)."""
+    by the caller, :func:`dlc.flight.build_laws`). On sensors slower than ``rate_hz``
+    the law runs at :data:`SLOW_SENSOR_RATE_HZ` (:func:`rate_for_sensors`)."""
     from dlc.laws.lq import _companions
 
-    cfg = config if config is not None else MPCConfig()
+    cfg = rate_for_sensors(config if config is not None else MPCConfig())
     return [MPCLaw(design_mpc(model, cfg), name="mpc" if cfg.solver == "fast" else "mpc-osqp")] + \
         _companions(cfg.sensors)
