@@ -227,9 +227,9 @@ def test_sensed_still_air_pins(law, capsys):
 
 @pytest.mark.slow
 def test_degraded_still_air_pins(capsys):
-    ctx = "`degraded` sensors, still air: canard rate RMS LQ 6.13, MPC 6.04 °/s"
+    ctx = "`degraded` sensors, still air: canard rate RMS LQ 6.13, MPC 6.02 °/s"
     pin(_still_air_canard_rms("lq", 1, capsys, "degraded"), "6.13", ctx)
-    pin(_still_air_canard_rms("mpc", 1, capsys, "degraded"), "6.04", ctx)
+    pin(_still_air_canard_rms("mpc", 1, capsys, "degraded"), "6.02", ctx)
 
 
 
