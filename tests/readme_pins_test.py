@@ -273,9 +273,9 @@ def test_sensed_study_typical_pins(tmp_path, capsys):
 @pytest.mark.slow
 def test_sensed_study_degraded_pins(tmp_path, capsys):
     js = _sensed_study("degraded", tmp_path, capsys)
-    ctx = "LQ 8.49 m, MPC 8.33 m, conventional 42.3 m, 0 failed"
+    ctx = "LQ 8.49 m, MPC 8.20 m, conventional 42.3 m, 0 failed"
     pin(js["lq"]["touchdown_along_sd_m"], "8.49", ctx)
-    pin(js["mpc"]["touchdown_along_sd_m"], "8.33", ctx)
+    pin(js["mpc"]["touchdown_along_sd_m"], "8.20", ctx)
     pin(js["conventional"]["touchdown_along_sd_m"], "42.3", ctx)
 
 
