@@ -295,12 +295,12 @@ def test_robustness_quick_pins(tmp_path, capsys):
 
     elevons = [f"fault-elevon-{s}-stuck" for s in ("left-inner", "left-outer", "right-inner", "right-outer")]
     row = _sensed_row("one elevon stuck at trim (each of four)")
-    assert "0 departures, on the runway in all four, bank ≤ 3.0°, detected 0.38–0.41 s" in row[1]
+    assert "0 departures, on the runway in all four, bank ≤ 2.9°, detected 0.37–0.40 s" in row[1]
     rs = pick(elevons, dlc_laws)
     assert all(r["departures"] == 0 and r["on_runway_pct"] == 100.0 and r["reverted"] == 0 for r in rs)
-    pin(max(r["max_bank_deg"] for r in rs), "3.0", "")
-    pin(min(r["detected_s"] for r in rs), "0.38", "")
-    pin(max(r["detected_s"] for r in rs), "0.41", "")
+    pin(max(r["max_bank_deg"] for r in rs), "2.9", "")
+    pin(min(r["detected_s"] for r in rs), "0.37", "")
+    pin(max(r["detected_s"] for r in rs), "0.40", "")
     assert "on the runway in all four, detected 0.50–0.64 s" in row[2]
     rs = pick(elevons, ("conventional",))
     assert all(r["departures"] == 0 and r["on_runway_pct"] == 100.0 for r in rs)
@@ -308,10 +308,10 @@ def test_robustness_quick_pins(tmp_path, capsys):
     pin(max(r["detected_s"] for r in rs), "0.64", "")
 
     row = _sensed_row("left inner elevon floating")
-    assert row[1] == "on the runway, bank ≤ 3.4°, detected 0.08 s" and row[2] == "off the runway, bank 12°"
+    assert row[1] == "on the runway, bank ≤ 3.7°, detected 0.08 s" and row[2] == "off the runway, bank 12°"
     rs = pick(["fault-elevon-left-inner-floating"], dlc_laws)
     assert all(r["departures"] == 0 and r["on_runway_pct"] == 100.0 for r in rs)
-    pin(max(r["max_bank_deg"] for r in rs), "3.4", "")
+    pin(max(r["max_bank_deg"] for r in rs), "3.7", "")
     for r in rs:
         pin(r["detected_s"], "0.08", "")
     conv = rows[("fault-elevon-left-inner-floating", "conventional")]
@@ -320,11 +320,11 @@ def test_robustness_quick_pins(tmp_path, capsys):
 
     canards = ["fault-canard-left-stuck", "fault-canard-right-stuck"]
     row = _sensed_row("one canard stuck at trim (each)")
-    assert row[1] == "reverted at 0.18–0.20 s, on the runway, bank ≤ 4.8°, sink 7.2–7.3 m/s"
+    assert row[1] == "reverted at 0.17–0.18 s, on the runway, bank ≤ 4.8°, sink 7.2–7.3 m/s"
     rs = pick(canards, dlc_laws)
     assert all(r["departures"] == 0 and r["on_runway_pct"] == 100.0 and r["reverted"] == 1 for r in rs)
-    pin(min(r["detected_s"] for r in rs), "0.18", "")
-    pin(max(r["detected_s"] for r in rs), "0.20", "")
+    pin(min(r["detected_s"] for r in rs), "0.17", "")
+    pin(max(r["detected_s"] for r in rs), "0.18", "")
     pin(max(r["max_bank_deg"] for r in rs), "4.8", "")
     pin(min(r["max_sink_rate_mps"] for r in rs), "7.2", "")
     pin(max(r["max_sink_rate_mps"] for r in rs), "7.3", "")
@@ -333,11 +333,12 @@ def test_robustness_quick_pins(tmp_path, capsys):
     assert all(r["undetected"] == 1 and r["detected_s"] is None and r["on_runway_pct"] == 100.0 for r in rs)
 
     row = _sensed_row("severe turbulence (45 kt, severity 6)")
-    assert row[1].startswith("LQ: on the runway, canard on a stop 0 s") and "MPC: **departed** in the flare (1 seed" in row[1]
+    assert row[1].startswith("LQ: on the runway, canard on a stop 0 s") and "MPC: on the runway, canard on a stop 0.55 s (1 seed" in row[1]
     lq, mpc, conv = (rows[("air-turbulence-severe", law)] for law in ("lq", "mpc", "conventional"))
     assert lq["departures"] == 0 and lq["on_runway_pct"] == 100.0
     pin(lq["canard_on_stop_s"], "0", "")
-    assert mpc["departures"] == 1
+    assert mpc["departures"] == 0 and mpc["on_runway_pct"] == 100.0
+    pin(mpc["canard_on_stop_s"], "0.55", "")
     assert row[2] == "on the runway" and conv["departures"] == 0 and conv["on_runway_pct"] == 100.0
 
 
