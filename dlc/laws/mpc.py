@@ -30,6 +30,8 @@ angle of attack α_w = α_air − α_ground is a measured disturbance that acts
 through the α column of the model, x⁺ = A x + B u + E α_w; the prediction,
 the target and the Kalman time update use d̂ + E α_w (α_w held over the
 horizon), so the law cancels a gust's lift and moment before it moves the path.
+The measured airspeed change acts the same way through the speed column of the
+design model (``speed_model``: x⁺ = A x + B u + E α_w + E_V ΔV).
 
 Steady-state target (3.18)/(4.11): each sample, with r = [θ_r, γ_r] given as
 a state reference [α_r, q_r, θ_r] = [θ_r − γ_r + d̂_γ, 0, θ_r] (4.11; d̂_γ = 0
@@ -110,7 +112,9 @@ class MPCConfig:
     Attributes
     ----------
     horizon : prediction horizon N, 2 … 30 (thesis 5)
-    rate_hz : update rate [Hz]; in [5, 120] and a divisor of 120 (thesis 30)
+    rate_hz : update rate [Hz]; in [5, 120] and a divisor of 120 (thesis 30; default 60, the
+        ``typical`` vane and INS rate; on slower sensors :func:`build_mpc_laws` flies
+        :data:`SLOW_SENSOR_RATE_HZ`)
     q_theta, q_gamma : Q weights on θ and γ [1/rad²] (cost 3.14); large θ
         weight = DLC behaviour
     r_canard, r_elevator : R weights on the surfaces [1/rad²]
@@ -138,6 +142,14 @@ class MPCConfig:
         addition; docs/mpc.md). False = the thesis' air-data α
     gust_lag_s : first-order lag on the measured α_w [s], 0 … 2 (stands in for the
         filtering of a real air-data/inertial α_w estimate; JSBSim's are exact)
+    speed_model : the airspeed change since engage is a measured disturbance too, acting
+        through the speed column of the design model (lift and moment ∝ V²; zero when the
+        model has no ``speed_mps`` state), held over the horizon like α_w (our addition, issue 14)
+    speed_cutoff_hz : cut-off of the second-order Butterworth low-pass on that airspeed
+        change [Hz], 0.05 … 0.4 × rate_hz (the pitot noise; docs/mpc.md)
+    wind_tau_s : on sensed signals, time constant of the MPC's complementary wind-α filter [s],
+        (0, 2] (:class:`dlc.laws.estimation.WindAlphaEstimator`; the LQ keeps
+        :data:`dlc.laws.dlc_front.WIND_TAU_S`)
     measure_gamma : also measure the flight-path angle γ (``Measurement.gamma_rad``,
         relative to the ground) with its own constant output disturbance,
         γ_meas = θ − α + d_γ, so that the law is offset-free in the *measured*
