@@ -169,7 +169,7 @@ class MPCConfig:
     target_q_weight : least-squares weight of the q_r = 0 row
     solver : ``"fast"`` (hand-written barrier solver) or ``"osqp"``
     trim_alpha_window : samples of the α_trim moving average (thesis 2000 at
-        120 Hz; the filter runs at the law's rate, so the default 500 at 30 Hz
+        120 Hz; the filter runs at the law's rate, so the default 1000 at 60 Hz
         is the same 16.66 s)
     stick : pilot stick mapping (delta / set-point)
     limits : surface travel and rate limit (:class:`dlc.laws.base.SurfaceLimits`:
