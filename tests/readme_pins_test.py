@@ -141,16 +141,16 @@ def test_disturbance_variance_pins(tmp_path, capsys):
     ctx = "LQ 0.0004 / 0.0091 deg²"
     pin(vl["lq"]["gamma_var_deg2"], "0.0004", ctx)
     pin(li["lq"]["gamma_var_deg2"], "0.0091", ctx)
-    ctx = "MPC 0.0003 / 0.0046 deg²"
-    pin(vl["mpc"]["gamma_var_deg2"], "0.0003", ctx)
-    pin(li["mpc"]["gamma_var_deg2"], "0.0046", ctx)
+    ctx = "MPC 0.0002 / 0.0028 deg²"
+    pin(vl["mpc"]["gamma_var_deg2"], "0.0002", ctx)
+    pin(li["mpc"]["gamma_var_deg2"], "0.0028", ctx)
     ctx = "conventional law\n0.13 / 1.13 deg²"
     pin(vl["conventional"]["gamma_var_deg2"], "0.13", ctx)
     pin(li["conventional"]["gamma_var_deg2"], "1.13", ctx)
     vs = js["wind_step_vertical"]
-    ctx = "mean γ change LQ −0.013°, MPC −0.011°"
+    ctx = "mean γ change LQ −0.013°, MPC −0.009°"
     pin(vs["lq"]["gamma_mean_deg"], "−0.013", ctx)
-    pin(vs["mpc"]["gamma_mean_deg"], "−0.011", ctx)
+    pin(vs["mpc"]["gamma_mean_deg"], "−0.009", ctx)
     pin(vs["conventional"]["gamma_mean_deg"], "−1.80", "conventional −1.80°")
 
 
@@ -319,10 +319,10 @@ def test_robustness_quick_pins(tmp_path, capsys):
     pin(max(r["detected_s"] for r in rs), "0.72", "")
 
     row = _sensed_row("left inner elevon floating")
-    assert row[1] == "on the runway, bank ≤ 3.4°, detected 0.08 s" and row[2] == "off the runway, bank 12°"
+    assert row[1] == "on the runway, bank ≤ 3.7°, detected 0.08 s" and row[2] == "off the runway, bank 12°"
     rs = pick(["fault-elevon-left-inner-floating"], dlc_laws)
     assert all(r["departures"] == 0 and r["on_runway_pct"] == 100.0 for r in rs)
-    pin(max(r["max_bank_deg"] for r in rs), "3.4", "")
+    pin(max(r["max_bank_deg"] for r in rs), "3.7", "")
     for r in rs:
         pin(r["detected_s"], "0.08", "")
     conv = rows[("fault-elevon-left-inner-floating", "conventional")]
@@ -348,7 +348,8 @@ def test_robustness_quick_pins(tmp_path, capsys):
     lq, mpc, conv = (rows[("air-turbulence-severe", law)] for law in ("lq", "mpc", "conventional"))
     assert lq["departures"] == 0 and lq["on_runway_pct"] == 100.0
     pin(lq["canard_on_stop_s"], "0", "")
-    assert mpc["departures"] == 1
+    assert mpc["departures"] == 0 and mpc["on_runway_pct"] == 100.0
+    pin(mpc["canard_on_stop_s"], "0.55", "")
     assert row[2] == "on the runway" and conv["departures"] == 0 and conv["on_runway_pct"] == 100.0
 
 

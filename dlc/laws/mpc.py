@@ -30,6 +30,8 @@ angle of attack α_w = α_air − α_ground is a measured disturbance that acts
 through the α column of the model, x⁺ = A x + B u + E α_w; the prediction,
 the target and the Kalman time update use d̂ + E α_w (α_w held over the
 horizon), so the law cancels a gust's lift and moment before it moves the path.
+The measured airspeed change acts the same way through the speed column of the
+design model (``speed_model``: x⁺ = A x + B u + E α_w + E_V ΔV).
 
 Steady-state target (3.18)/(4.11): each sample, with r = [θ_r, γ_r] given as
 a state reference [α_r, q_r, θ_r] = [θ_r − γ_r + d̂_γ, 0, θ_r] (4.11; d̂_γ = 0
@@ -78,6 +80,7 @@ from dlc.laws.fastmpc.solver import STATUS_MAX_ITER, STATUS_NAMES, FastMPCSolver
 from dlc.laws.dlc_front import DLCFrontEnd, check_sensor_config, is_sensed
 from dlc.laws.mpc_reserve import TargetReserve
 from dlc.laws.reserve import CanardReserveConfig
+from dlc.laws.estimation import Lowpass2
 from dlc.laws.trim_alpha import DEFAULT_WINDOW, check_window
 from dlc.linear_model import LinearModel, pitch_model
 from dlc.pilot.stick import StickConfig
@@ -86,6 +89,10 @@ from dlc.pilot.stick import StickConfig
 STATES = ("alpha_rad", "q_radps", "theta_rad")
 #: input names of the prediction model
 INPUTS = ("canard_rad", "elevator_rad")
+#: states of the design model the law set asks for (:mod:`dlc.laws.registry`): the prediction
+#: model's and the airspeed, whose column of A is the effect of a measured airspeed change
+#: (``speed_model``)
+MODEL_STATES = STATES + ("speed_mps",)
 SOLVERS = ("fast", "osqp")
 
 
@@ -107,7 +114,9 @@ class MPCConfig:
     Attributes
     ----------
     horizon : prediction horizon N, 2 … 30 (thesis 5)
-    rate_hz : update rate [Hz]; in [5, 120] and a divisor of 120 (thesis 30)
+    rate_hz : update rate [Hz]; in [5, 120] and a divisor of 120 (thesis 30; default 60, the
+        ``typical`` vane and INS rate; on slower sensors :func:`build_mpc_laws` flies
+        :data:`SLOW_SENSOR_RATE_HZ`)
     q_theta, q_gamma : Q weights on θ and γ [1/rad²] (cost 3.14); large θ
         weight = DLC behaviour
     r_canard, r_elevator : R weights on the surfaces [1/rad²]
@@ -135,6 +144,14 @@ class MPCConfig:
         addition; docs/mpc.md). False = the thesis' air-data α
     gust_lag_s : first-order lag on the measured α_w [s], 0 … 2 (stands in for the
         filtering of a real air-data/inertial α_w estimate; JSBSim's are exact)
+    speed_model : the airspeed change since engage is a measured disturbance too, acting
+        through the speed column of the design model (lift and moment ∝ V²; zero when the
+        model has no ``speed_mps`` state), held over the horizon like α_w (our addition, issue 14)
+    speed_cutoff_hz : cut-off of the second-order Butterworth low-pass on that airspeed
+        change [Hz], 0.05 … 0.4 × rate_hz (the pitot noise; docs/mpc.md)
+    wind_tau_s : on sensed signals, time constant of the MPC's complementary wind-α filter [s],
+        (0, 2] (:class:`dlc.laws.estimation.WindAlphaEstimator`; the LQ keeps
+        :data:`dlc.laws.dlc_front.WIND_TAU_S`)
     measure_gamma : also measure the flight-path angle γ (``Measurement.gamma_rad``,
         relative to the ground) with its own constant output disturbance,
         γ_meas = θ − α + d_γ, so that the law is offset-free in the *measured*
@@ -154,7 +171,7 @@ class MPCConfig:
     target_q_weight : least-squares weight of the q_r = 0 row
     solver : ``"fast"`` (hand-written barrier solver) or ``"osqp"``
     trim_alpha_window : samples of the α_trim moving average (thesis 2000 at
-        120 Hz; the filter runs at the law's rate, so the default 500 at 30 Hz
+        120 Hz; the filter runs at the law's rate, so the default 1000 at 60 Hz
         is the same 16.66 s)
     stick : pilot stick mapping (delta / set-point)
     limits : surface travel and rate limit (:class:`dlc.laws.base.SurfaceLimits`:
@@ -176,7 +193,7 @@ class MPCConfig:
     """
 
     horizon: int = 5
-    rate_hz: float = 30.0
+    rate_hz: float = 60.0
     q_theta: float = 400.0
     q_gamma: float = 100.0
     r_canard: float = 1.0
@@ -192,6 +209,9 @@ class MPCConfig:
     rn: tuple = (1e-6, 1e-6, 1e-6)
     gust_model: bool = True
     gust_lag_s: float = 0.05
+    speed_model: bool = True
+    speed_cutoff_hz: float = 2.0
+    wind_tau_s: float = 0.05
     measure_gamma: bool = True
     qn_gamma: float = 1e-7
     rn_gamma: float = 1e-6
@@ -200,7 +220,7 @@ class MPCConfig:
     target_dyn_weight: float = 1e4
     target_q_weight: float = 1e-4
     solver: str = "fast"
-    trim_alpha_window: int = DEFAULT_WINDOW // 4  # 2000 samples at 120 Hz = 500 at 30 Hz (16.66 s)
+    trim_alpha_window: int = DEFAULT_WINDOW // 2  # 2000 samples at 120 Hz = 1000 at 60 Hz (16.66 s)
     stick: StickConfig = field(default_factory=StickConfig)
     limits: SurfaceLimits = field(default_factory=SurfaceLimits)
     sensors: object = None
@@ -231,6 +251,10 @@ class MPCConfig:
         if not isinstance(self.gust_model, bool):
             raise ValueError(f"gust_model must be a bool, got {self.gust_model!r}")
         _finite("gust_lag_s", self.gust_lag_s, 0.0, 2.0)
+        if not isinstance(self.speed_model, bool):
+            raise ValueError(f"speed_model must be a bool, got {self.speed_model!r}")
+        _finite("speed_cutoff_hz", self.speed_cutoff_hz, 0.05, 0.4 * float(self.rate_hz))
+        _finite("wind_tau_s", self.wind_tau_s, 0.0, 2.0, lo_open=True)
         if not isinstance(self.measure_gamma, bool):
             raise ValueError(f"measure_gamma must be a bool, got {self.measure_gamma!r}")
         _finite("qn_gamma", self.qn_gamma, 0.0, 1e10, lo_open=True)
@@ -286,6 +310,7 @@ class MPCDesign:
     T_target: np.ndarray
     config: MPCConfig
     E_gust: np.ndarray = None
+    E_speed: np.ndarray = None
 
 
 def design_mpc(model: LinearModel, config: MPCConfig | None = None) -> MPCDesign:
@@ -324,11 +349,18 @@ def design_mpc(model: LinearModel, config: MPCConfig | None = None) -> MPCDesign
     # the continuous model, without the kinematic θ̇ = q row): one more ZOH input
     e_c = np.zeros(pm.A.shape[0])
     e_c[:2] = m3.A[:2, 0]
-    pme = LinearModel(pm.A, np.column_stack([pm.B, e_c]), pm.state_names, pm.input_names + ("alpha_wind_rad",),
-                      None, dict(pm.operating_point))
+    # the airspeed change acts on the α̇ and q̇ rows through the speed column of the model
+    # (lift and moment ∝ V²); zero when the design model has no speed state
+    s_c = np.zeros(pm.A.shape[0])
+    if "speed_mps" in model.state_names:
+        iv = model.state_names.index("speed_mps")
+        s_c[:2] = model.A[[model.state_names.index("alpha_rad"), model.state_names.index("q_radps")], iv]
+    pme = LinearModel(pm.A, np.column_stack([pm.B, e_c, s_c]), pm.state_names,
+                      pm.input_names + ("alpha_wind_rad", "speed_mps"), None, dict(pm.operating_point))
     dme = pme.discretize(dt)
     dm = LinearModel(dme.A, dme.B[:, :2], pm.state_names, pm.input_names, dt, dict(pm.operating_point))
     E_gust = dme.B[:, 2].copy()
+    E_speed = dme.B[:, 3].copy()
     A, B = dm.A, dm.B
     nx, m = A.shape[0], 2
     pb = build_problem(A, B, np.diag([cfg.q_theta, cfg.q_gamma]), np.diag([cfg.r_canard, cfg.r_elevator]),
@@ -367,7 +399,7 @@ def design_mpc(model: LinearModel, config: MPCConfig | None = None) -> MPCDesign
     Ms = np.block([[A - np.eye(nx), B], [Cr, np.zeros((3, m))]])
     W = np.diag([cfg.target_dyn_weight] * nx + [1.0, cfg.target_q_weight, 1.0])
     T = np.linalg.pinv(W @ Ms) @ W
-    return MPCDesign(m3, dm, pb, Ae, Be, Ce, M_kf, K_kf, T, cfg, E_gust)
+    return MPCDesign(m3, dm, pb, Ae, Be, Ce, M_kf, K_kf, T, cfg, E_gust, E_speed)
 
 
 def sensed_measurement_variances(sensors, dt_s: float, speed_mps: float) -> dict[str, float]:
@@ -433,7 +465,7 @@ class MPCLaw:
         self.solver = _make_solver(design)
         self.reserve = TargetReserve.from_design(design, self.config.reserve)  # issue 9: canard reserve of the target
         self.front = DLCFrontEnd(self.config.stick, self.config.trim_alpha_window, self.config.limits, "MPC",
-                                 sensors=self.config.sensors, dt_s=self.dt_s)
+                                 sensors=self.config.sensors, dt_s=self.dt_s, wind_tau_s=self.config.wind_tau_s)
         self.stick, self.alpha_trim = self.front.stick, self.front.alpha_trim
         self.sensed = self.front.sensed
         #: seconds of samples the law wants through :meth:`observe` before engage (sensed)
@@ -471,6 +503,9 @@ class MPCLaw:
         self.source = 0  # 0 mpc, 1 shifted plan, 2 lq, 3 hold
         self.alpha_wind0_rad = 0.0  # α_air − α_ground at engage
         self.alpha_wind_rad = 0.0  # lagged α_w − α_w0 (gust_model)
+        self.speed0_mps = math.nan  # airspeed at engage (speed_model)
+        self.dspeed_mps = 0.0  # airspeed change since engage, low-passed (speed_model)
+        self._speed_lp = Lowpass2(self.config.speed_cutoff_hz, self.dt_s)
 
     def set_stick_mode(self, mode: str) -> None:
         """Switch the stick mode in flight ("delta" | "setpoint"); set-point →
@@ -507,6 +542,9 @@ class MPCLaw:
             if math.isfinite(a_gnd):
                 self.alpha_wind0_rad = float(meas.alpha_rad - a_gnd)  # the state α is α_ground + α_w0
         self.alpha_bias_rad = float(meas.alpha_rad - a_trim)
+        if math.isfinite(meas.speed_mps):
+            self.speed0_mps = float(meas.speed_mps)
+            self._speed_lp.reset(0.0)
         self.stick = self.front.stick
         self.theta0_rad = ep.theta0_rad
         self.gamma0_rad = ep.gamma0_rad
@@ -590,8 +628,16 @@ class MPCLaw:
         r_gamma = self.gamma_ref_rad - self.gamma0_rad
         if self.ng:
             r_gamma -= xe[2 * nx]
+        if cfg.speed_model and d.E_speed is not None:
+            v = meas.speed_mps - self.speed0_mps
+            if math.isfinite(v):  # held otherwise
+                self.dspeed_mps = self._speed_lp.update(v)
+        w_known = np.zeros(nx)  # the measured disturbances, held over the horizon
         if cfg.gust_model:
-            d_hat = d_hat + d.E_gust * self.alpha_wind_rad  # the gust as a known disturbance (held over N)
+            w_known += d.E_gust * self.alpha_wind_rad
+        if cfg.speed_model and d.E_speed is not None:
+            w_known += d.E_speed * self.dspeed_mps
+        d_hat = d_hat + w_known
         rhs = np.concatenate([-d_hat, [r_theta - r_gamma, 0.0, r_theta]])
         t = d.T_target @ rhs
         xr, ur = t[:nx], t[nx:]
@@ -636,8 +682,7 @@ class MPCLaw:
         self.u_dev = u
         # Kalman time update with the applied command (4.18) (and the measured gust)
         self.xe = d.Ae @ self.xe + d.Be @ u
-        if cfg.gust_model:
-            self.xe[:nx] += d.E_gust * self.alpha_wind_rad
+        self.xe[:nx] += w_known
         return self._commands()
 
     def _fallback(self, meas, pilot) -> np.ndarray:
@@ -724,12 +769,30 @@ class MPCLaw:
 # ---------------------------------------------------------------------------
 
 
+#: the MPC's rate when its sensors are slower than ``MPCConfig.rate_hz`` (the thesis' 30 Hz): at 60 Hz on
+#: the 40 Hz ``degraded`` vane and INS one landing of 36 departed from its path (docs/mpc.md)
+SLOW_SENSOR_RATE_HZ = 30.0
+
+
+def rate_for_sensors(cfg: MPCConfig) -> MPCConfig:
+    """``cfg`` unchanged when its sensor set (if sensed) delivers the α vane and the INS at least at
+    ``cfg.rate_hz``; else at :data:`SLOW_SENSOR_RATE_HZ` (``trim_alpha_window`` scaled to keep its time)."""
+    sens = cfg.sensors
+    if not is_sensed(sens) or cfg.rate_hz <= SLOW_SENSOR_RATE_HZ:
+        return cfg
+    if min(sens.alpha_vane.rate_hz, sens.ins.rate_hz) >= cfg.rate_hz:
+        return cfg
+    window = max(1, round(cfg.trim_alpha_window * SLOW_SENSOR_RATE_HZ / cfg.rate_hz))
+    return dataclasses.replace(cfg, rate_hz=SLOW_SENSOR_RATE_HZ, trim_alpha_window=window)
+
+
 def build_mpc_laws(model: LinearModel, trim=None, config: MPCConfig | None = None) -> list:
     """[MPCLaw, AutoThrottle, LateralLaw], the MPC law designed from ``model`` (our
     linearisation at the trim, states :data:`STATES`, inputs :data:`INPUTS`; made
-    by the caller, :func:`dlc.flight.build_laws`)."""
+    by the caller, :func:`dlc.flight.build_laws`). On sensors slower than ``rate_hz``
+    the law runs at :data:`SLOW_SENSOR_RATE_HZ` (:func:`rate_for_sensors`)."""
     from dlc.laws.lq import _companions
 
-    cfg = config if config is not None else MPCConfig()
+    cfg = rate_for_sensors(config if config is not None else MPCConfig())
     return [MPCLaw(design_mpc(model, cfg), name="mpc" if cfg.solver == "fast" else "mpc-osqp")] + \
         _companions(cfg.sensors)
