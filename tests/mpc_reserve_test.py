@@ -75,12 +75,13 @@ def test_beyond_the_soft_limit_the_target_is_an_equilibrium_at_the_reserve(actua
     assert np.max(np.abs(A @ xr + B @ uc + d_hat - xr)) > 1e-2 * scale
 
 
-def _fly_downdraft(reserve_enabled, alpha_wind_deg=-3.0, canard0_deg=10.0, n=600):
+def _fly_downdraft(reserve_enabled, alpha_wind_deg=-3.0, canard0_deg=10.0, duration_s=20.0):
     old = mpc_test.CANARD0
     mpc_test.CANARD0 = math.radians(canard0_deg)
     try:
         cfg = MPCConfig() if reserve_enabled else MPCConfig(reserve=CanardReserveConfig(enabled=False))
         law = MPCLaw(MODEL, cfg)
+        n, k_wind = round(duration_s * law.rate_hz), round(1.0 * law.rate_hz)  # the downdraft from 1 s
         cmds = []
         orig = law.update
 
@@ -90,7 +91,7 @@ def _fly_downdraft(reserve_enabled, alpha_wind_deg=-3.0, canard0_deg=10.0, n=600
             return c
 
         law.update = update
-        g = mpc_test._fly_gust(law, n, lambda k: math.radians(alpha_wind_deg) if k >= 30 else 0.0)
+        g = mpc_test._fly_gust(law, n, lambda k: math.radians(alpha_wind_deg) if k >= k_wind else 0.0)
     finally:
         mpc_test.CANARD0 = old
     return law, np.degrees(np.array(cmds)), np.degrees(g)
@@ -105,7 +106,7 @@ def test_a_long_downdraft_keeps_the_canard_off_its_stop():
     assert abs(c_off[-1, 0] - 25.0) < 0.1  # the law before rides the stop
     assert np.sum(c_off[:, 0] > 24.5) / on.rate_hz > 10.0
     assert abs(c_on[-1, 0] - 22.0) < 0.1
-    assert np.max(c_on[200:, 0]) < 22.5  # after the transient: 2.5° or more off the stop
+    assert np.max(c_on[round(6.67 * on.rate_hz):, 0]) < 22.5  # after the transient (6.7 s): 2.5° or more off the stop
     assert np.sum(c_on[:, 0] > 24.5) / on.rate_hz < 1.0
     for law in (on, off):
         assert abs(math.degrees(law.x_meas[1])) < 0.05 and abs(math.degrees(law.x_meas[2])) < 0.3
