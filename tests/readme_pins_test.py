@@ -115,7 +115,8 @@ def test_delta_aft_step_pins(law):
     pin(m.rise_time_s, tr_txt, "")
 
 
-def test_pin_helper_catches_a_moved_number():
+def test_pin_helper_catches_a_moved_number(monkeypatch):
+    monkeypatch.delenv("DLC_PIN_REPORT", raising=False)  # the strict mode is what this checks
     with pytest.raises(AssertionError):
         pin(6.4756, "6.475", "α 6.475°")  # would print 6.476
     with pytest.raises(AssertionError):
