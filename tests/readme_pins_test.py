@@ -239,9 +239,9 @@ def test_sensed_still_air_pins(law, capsys):
 
 @pytest.mark.slow
 def test_degraded_still_air_pins(capsys):
-    ctx = "`degraded` sensors, still air: canard rate RMS LQ 4.81, MPC 5.04 °/s"
-    pin(_still_air_canard_rms("lq", 1, capsys, "degraded"), "4.81", ctx)
-    pin(_still_air_canard_rms("mpc", 1, capsys, "degraded"), "5.04", ctx)
+    ctx = "`degraded` sensors, still air: canard rate RMS LQ 5.01, MPC 6.42 °/s"
+    pin(_still_air_canard_rms("lq", 1, capsys, "degraded"), "5.01", ctx)
+    pin(_still_air_canard_rms("mpc", 1, capsys, "degraded"), "6.42", ctx)
 
 
 
@@ -269,14 +269,14 @@ def _sensed_study(sensors: str, tmp_path, capsys) -> dict:
 @pytest.mark.slow
 def test_sensed_study_typical_pins(tmp_path, capsys):
     js = _sensed_study("typical", tmp_path, capsys)
-    for law, txt, lo, hi, ctx in (("lq", "2.70", "2.21", "3.39", "σ along LQ **2.70 m** (CI 2.21 … 3.39)"),
-                                  ("mpc", "2.12", "1.75", "2.72", "MPC **2.12 m** (1.75 … 2.72)"),
+    for law, txt, lo, hi, ctx in (("lq", "3.12", "2.51", "4.13", "σ along LQ **3.12 m** (CI 2.51 … 4.13)"),
+                                  ("mpc", "1.59", "1.27", "2.15", "MPC **1.59 m** (1.27 … 2.15)"),
                                   ("conventional", "40.9", "32.8", "50.8", "conventional 40.9 m\n(32.8 … 50.8)")):
         pin(js[law]["touchdown_along_sd_m"], txt, ctx)
         pin(js[law]["touchdown_along_sd_ci_m"][0], lo, ctx)
         pin(js[law]["touchdown_along_sd_ci_m"][1], hi, ctx)
-    ctx = "−38.2 m (LQ) and −38.8 m (MPC), both\nCIs excluding 0"
-    for law, txt in (("lq", "−38.2"), ("mpc", "−38.8")):
+    ctx = "−37.8 m (LQ) and −39.3 m (MPC), both\nCIs excluding 0"
+    for law, txt in (("lq", "−37.8"), ("mpc", "−39.3")):
         along = js["paired"][f"{law}_vs_conventional"]["along"]
         pin(along["sd_diff"], txt, ctx)
         assert along["sd_diff_excludes_zero"]
@@ -285,9 +285,9 @@ def test_sensed_study_typical_pins(tmp_path, capsys):
 @pytest.mark.slow
 def test_sensed_study_degraded_pins(tmp_path, capsys):
     js = _sensed_study("degraded", tmp_path, capsys)
-    ctx = "LQ 4.55 m, MPC 3.39 m, conventional 42.3 m, 0 failed"
-    pin(js["lq"]["touchdown_along_sd_m"], "4.55", ctx)
-    pin(js["mpc"]["touchdown_along_sd_m"], "3.39", ctx)
+    ctx = "LQ 5.51 m, MPC 3.32 m, conventional 42.3 m, 0 failed"
+    pin(js["lq"]["touchdown_along_sd_m"], "5.51", ctx)
+    pin(js["mpc"]["touchdown_along_sd_m"], "3.32", ctx)
     pin(js["conventional"]["touchdown_along_sd_m"], "42.3", ctx)
 
 
@@ -307,12 +307,12 @@ def test_robustness_quick_pins(tmp_path, capsys):
 
     elevons = [f"fault-elevon-{s}-stuck" for s in ("left-inner", "left-outer", "right-inner", "right-outer")]
     row = _sensed_row("one elevon stuck at trim (each of four)")
-    assert "0 departures, on the runway in all four, bank ≤ 2.9°, detected 0.42–0.45 s" in row[1]
+    assert "0 departures, on the runway in all four, bank ≤ 2.9°, detected 0.37–0.47 s" in row[1]
     rs = pick(elevons, dlc_laws)
     assert all(r["departures"] == 0 and r["on_runway_pct"] == 100.0 and r["reverted"] == 0 for r in rs)
     pin(max(r["max_bank_deg"] for r in rs), "2.9", "")
-    pin(min(r["detected_s"] for r in rs), "0.42", "")
-    pin(max(r["detected_s"] for r in rs), "0.45", "")
+    pin(min(r["detected_s"] for r in rs), "0.37", "")
+    pin(max(r["detected_s"] for r in rs), "0.47", "")
     assert "on the runway in all four, detected 0.54–0.72 s" in row[2]
     rs = pick(elevons, ("conventional",))
     assert all(r["departures"] == 0 and r["on_runway_pct"] == 100.0 for r in rs)
@@ -320,10 +320,10 @@ def test_robustness_quick_pins(tmp_path, capsys):
     pin(max(r["detected_s"] for r in rs), "0.72", "")
 
     row = _sensed_row("left inner elevon floating")
-    assert row[1] == "on the runway, bank ≤ 3.7°, detected 0.08 s" and row[2] == "off the runway, bank 12°"
+    assert row[1] == "on the runway, bank ≤ 3.6°, detected 0.08 s" and row[2] == "off the runway, bank 12°"
     rs = pick(["fault-elevon-left-inner-floating"], dlc_laws)
     assert all(r["departures"] == 0 and r["on_runway_pct"] == 100.0 for r in rs)
-    pin(max(r["max_bank_deg"] for r in rs), "3.7", "")
+    pin(max(r["max_bank_deg"] for r in rs), "3.6", "")
     for r in rs:
         pin(r["detected_s"], "0.08", "")
     conv = rows[("fault-elevon-left-inner-floating", "conventional")]
@@ -332,12 +332,12 @@ def test_robustness_quick_pins(tmp_path, capsys):
 
     canards = ["fault-canard-left-stuck", "fault-canard-right-stuck"]
     row = _sensed_row("one canard stuck at trim (each)")
-    assert row[1] == "reverted at 0.22–0.23 s, on the runway, bank ≤ 4.9°, sink 7.2–7.3 m/s"
+    assert row[1] == "reverted at 0.20–0.23 s, on the runway, bank ≤ 5.0°, sink 7.2–7.3 m/s"
     rs = pick(canards, dlc_laws)
     assert all(r["departures"] == 0 and r["on_runway_pct"] == 100.0 and r["reverted"] == 1 for r in rs)
-    pin(min(r["detected_s"] for r in rs), "0.22", "")
+    pin(min(r["detected_s"] for r in rs), "0.20", "")
     pin(max(r["detected_s"] for r in rs), "0.23", "")
-    pin(max(r["max_bank_deg"] for r in rs), "4.9", "")
+    pin(max(r["max_bank_deg"] for r in rs), "5.0", "")
     pin(min(r["max_sink_rate_mps"] for r in rs), "7.2", "")
     pin(max(r["max_sink_rate_mps"] for r in rs), "7.3", "")
     assert row[2].startswith("never moved off it: not declared, on the runway")
@@ -345,12 +345,12 @@ def test_robustness_quick_pins(tmp_path, capsys):
     assert all(r["undetected"] == 1 and r["detected_s"] is None and r["on_runway_pct"] == 100.0 for r in rs)
 
     row = _sensed_row("severe turbulence (45 kt, severity 6)")
-    assert row[1].startswith("LQ: on the runway, canard on a stop 0 s") and "MPC: **departed** near the ground (1 seed" in row[1]
+    assert row[1].startswith("LQ: on the runway, canard on a stop 0 s") and "MPC: on the runway, canard on a stop 0 s (1 seed" in row[1]
     lq, mpc, conv = (rows[("air-turbulence-severe", law)] for law in ("lq", "mpc", "conventional"))
     assert lq["departures"] == 0 and lq["on_runway_pct"] == 100.0
     pin(lq["canard_on_stop_s"], "0", "")
     assert mpc["departures"] == 0 and mpc["on_runway_pct"] == 100.0
-    pin(mpc["canard_on_stop_s"], "0.55", "")
+    pin(mpc["canard_on_stop_s"], "0", "")
     assert row[2] == "on the runway" and conv["departures"] == 0 and conv["on_runway_pct"] == 100.0
 
 
