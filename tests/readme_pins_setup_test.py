@@ -359,7 +359,7 @@ def test_disturbance_setup_pins():
 
 @pytest.mark.slow
 def test_exact_still_air_canard_rate_pins(capsys):
-    """The sensed table's "exact signals" cell of the still-air row, "0.00 / 0.17 °/s" (LQ / MPC):
+    """The sensed table's "exact signals" cell of the still-air row, "0.00 / 0.14 °/s" (LQ / MPC):
     `python tests/bench/sensors_still_air.py --law LAW --set ideal` (no noise: any seed)."""
     from readme_pins_test import _still_air_canard_rms
 

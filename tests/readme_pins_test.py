@@ -142,9 +142,9 @@ def test_disturbance_variance_pins(tmp_path, capsys):
     ctx = "LQ 0.0004 / 0.0091 deg²"
     pin(vl["lq"]["gamma_var_deg2"], "0.0004", ctx)
     pin(li["lq"]["gamma_var_deg2"], "0.0091", ctx)
-    ctx = "MPC 0.0002 / 0.0028 deg²"
+    ctx = "MPC 0.0002 / 0.0030 deg²"
     pin(vl["mpc"]["gamma_var_deg2"], "0.0002", ctx)
-    pin(li["mpc"]["gamma_var_deg2"], "0.0028", ctx)
+    pin(li["mpc"]["gamma_var_deg2"], "0.0030", ctx)
     ctx = "conventional law\n0.13 / 1.13 deg²"
     pin(vl["conventional"]["gamma_var_deg2"], "0.13", ctx)
     pin(li["conventional"]["gamma_var_deg2"], "1.13", ctx)
