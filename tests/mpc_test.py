@@ -172,6 +172,10 @@ def test_config_validation_names_the_field():
         MPCConfig(rate_hz=50.0)
     with pytest.raises(ValueError, match="rate_hz"):
         MPCConfig(rate_hz=240.0)
+    for slow_hz in (1.0, 2.0, 4.0):  # divide 120 Hz but are far below the 5 Hz a pitch law needs
+        with pytest.raises(ValueError, match="rate_hz"):
+            MPCConfig(rate_hz=slow_hz)
+    assert MPCConfig(rate_hz=5.0).rate_hz == 5.0
     with pytest.raises(ValueError, match="solver"):
         MPCConfig(solver="cvx")
     with pytest.raises(ValueError, match="qn"):
