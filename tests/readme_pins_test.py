@@ -239,9 +239,9 @@ def test_sensed_still_air_pins(law, capsys):
 
 @pytest.mark.slow
 def test_degraded_still_air_pins(capsys):
-    ctx = "`degraded` sensors, still air: canard rate RMS LQ 5.01, MPC 6.42 °/s"
+    ctx = "`degraded` sensors, still air: canard rate RMS LQ 5.01, MPC 5.51 °/s"
     pin(_still_air_canard_rms("lq", 1, capsys, "degraded"), "5.01", ctx)
-    pin(_still_air_canard_rms("mpc", 1, capsys, "degraded"), "6.42", ctx)
+    pin(_still_air_canard_rms("mpc", 1, capsys, "degraded"), "5.51", ctx)
 
 
 
@@ -270,7 +270,7 @@ def _sensed_study(sensors: str, tmp_path, capsys) -> dict:
 def test_sensed_study_typical_pins(tmp_path, capsys):
     js = _sensed_study("typical", tmp_path, capsys)
     for law, txt, lo, hi, ctx in (("lq", "3.12", "2.51", "4.13", "σ along LQ **3.12 m** (CI 2.51 … 4.13)"),
-                                  ("mpc", "1.59", "1.27", "2.15", "MPC **1.59 m** (1.27 … 2.15)"),
+                                  ("mpc", "1.60", "1.29", "2.14", "MPC **1.60 m** (1.29 … 2.14)"),
                                   ("conventional", "40.9", "32.8", "50.8", "conventional 40.9 m\n(32.8 … 50.8)")):
         pin(js[law]["touchdown_along_sd_m"], txt, ctx)
         pin(js[law]["touchdown_along_sd_ci_m"][0], lo, ctx)
@@ -285,9 +285,9 @@ def test_sensed_study_typical_pins(tmp_path, capsys):
 @pytest.mark.slow
 def test_sensed_study_degraded_pins(tmp_path, capsys):
     js = _sensed_study("degraded", tmp_path, capsys)
-    ctx = "LQ 5.51 m, MPC 3.32 m, conventional 42.3 m, 0 failed"
+    ctx = "LQ 5.51 m, MPC 3.31 m, conventional 42.3 m, 0 failed"
     pin(js["lq"]["touchdown_along_sd_m"], "5.51", ctx)
-    pin(js["mpc"]["touchdown_along_sd_m"], "3.32", ctx)
+    pin(js["mpc"]["touchdown_along_sd_m"], "3.31", ctx)
     pin(js["conventional"]["touchdown_along_sd_m"], "42.3", ctx)
 
 
@@ -307,11 +307,11 @@ def test_robustness_quick_pins(tmp_path, capsys):
 
     elevons = [f"fault-elevon-{s}-stuck" for s in ("left-inner", "left-outer", "right-inner", "right-outer")]
     row = _sensed_row("one elevon stuck at trim (each of four)")
-    assert "0 departures, on the runway in all four, bank ≤ 2.9°, detected 0.37–0.47 s" in row[1]
+    assert "0 departures, on the runway in all four, bank ≤ 2.9°, detected 0.38–0.47 s" in row[1]
     rs = pick(elevons, dlc_laws)
     assert all(r["departures"] == 0 and r["on_runway_pct"] == 100.0 and r["reverted"] == 0 for r in rs)
     pin(max(r["max_bank_deg"] for r in rs), "2.9", "")
-    pin(min(r["detected_s"] for r in rs), "0.37", "")
+    pin(min(r["detected_s"] for r in rs), "0.38", "")
     pin(max(r["detected_s"] for r in rs), "0.47", "")
     assert "on the runway in all four, detected 0.54–0.72 s" in row[2]
     rs = pick(elevons, ("conventional",))

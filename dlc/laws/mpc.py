@@ -211,7 +211,7 @@ class MPCConfig:
     gust_lag_s: float = 0.05
     speed_model: bool = True
     speed_cutoff_hz: float = 2.0
-    wind_tau_s: float = 0.05
+    wind_tau_s: float = 0.07
     measure_gamma: bool = True
     qn_gamma: float = 1e-7
     rn_gamma: float = 1e-6
