@@ -351,9 +351,8 @@ class ValidityGuard:
 # rate-aided (complementary) Kalman filters of the INS signals the laws feed back
 # ---------------------------------------------------------------------------
 
-_G0 = 9.80665
 #: standard gravity [m/s²]
-G0_MPS2 = _G0
+G0_MPS2 = 9.80665
 
 
 @lru_cache(maxsize=256)
@@ -663,11 +662,12 @@ class InertialEstimator:
                  vertical: BaroInertialFilter | None = None):
         self.dt_s = float(dt_s)
         th_args = (float(dt_s), float(q_var), float(gyro_bias_walk ** 2 * dt_s), float(theta_var))
-        vs_args = (float(dt_s), float(nz_var * _G0 * _G0 + accel_model_sd_mps2 ** 2), float(accel_bias_walk ** 2 * dt_s),
+        vs_args = (float(dt_s), float(nz_var * G0_MPS2 * G0_MPS2 + accel_model_sd_mps2 ** 2), float(accel_bias_walk ** 2 * dt_s),
                    float(vs_var))
         self.theta = RateAidedFilter(*th_args)
-        self.vs = RateAidedFilter(*vs_args)
         self.vertical = vertical
+        #: the two-state vertical filter (None with a baro-inertial ``vertical`` channel, which replaces it)
+        self.vs = RateAidedFilter(*vs_args) if vertical is None else None
         #: stationary error variances of θ̂ [rad²] and ḣ̂ [(m/s)²] (for a Kalman filter downstream)
         self.theta_error_var = rate_aided_error_var(*th_args)
         self.vs_error_var = rate_aided_error_var(*vs_args) if vertical is None else vertical.vs_error_var
@@ -696,7 +696,7 @@ class InertialEstimator:
             th_rate = q * cphi - (r * sphi if math.isfinite(r) else 0.0)
             th = self.theta.update(th_rate, meas.theta_rad)
             c = math.cos(th)
-            a_up = _G0 * c * (meas.nz_g * cphi - c)
+            a_up = G0_MPS2 * c * (meas.nz_g * cphi - c)
             if self.vertical is None:
                 vs = self.vs.update(a_up, meas.vertical_speed_mps)
             else:

@@ -78,7 +78,7 @@ from dlc.laws.base import Commands, Measurement, PilotInput, SurfaceLimits, chec
 from dlc.laws.fastmpc.problem import M_THETA_GAMMA, build_problem
 from dlc.laws.fastmpc.solver import STATUS_MAX_ITER, STATUS_NAMES, FastMPCSolver
 from dlc.laws.dlc_front import DLCFrontEnd, check_sensor_config, is_sensed
-from dlc.laws.mpc_reserve import TargetReserve
+from dlc.laws.mpc_reserve import TargetReserve, target_system
 from dlc.laws.reserve import CanardReserveConfig
 from dlc.laws.estimation import Lowpass2
 from dlc.laws.trim_alpha import DEFAULT_WINDOW, check_window
@@ -394,10 +394,7 @@ def design_mpc(model: LinearModel, config: MPCConfig | None = None) -> MPCDesign
     M_kf = P @ Ce.T @ np.linalg.inv(Ce @ P @ Ce.T + Rn)
     K_kf = Ae @ M_kf
     # least-squares target (3.18)/(4.11)
-    Cr = np.zeros((3, nx))
-    Cr[:, :3] = np.eye(3)  # the state reference is on [α, q, θ] only
-    Ms = np.block([[A - np.eye(nx), B], [Cr, np.zeros((3, m))]])
-    W = np.diag([cfg.target_dyn_weight] * nx + [1.0, cfg.target_q_weight, 1.0])
+    Ms, W = target_system(A, B, cfg.target_dyn_weight, cfg.target_q_weight)
     T = np.linalg.pinv(W @ Ms) @ W
     return MPCDesign(m3, dm, pb, Ae, Be, Ce, M_kf, K_kf, T, cfg, E_gust, E_speed)
 

@@ -34,6 +34,19 @@ import numpy as np
 from dlc.laws.reserve import CanardReserveConfig
 
 
+def target_system(A: np.ndarray, B: np.ndarray, dyn_weight: float, q_weight: float) -> tuple[np.ndarray, np.ndarray]:
+    """The steady-state target's least-squares system (3.18)/(4.11): ``Ms`` =
+    [[A − I, B], [C_r, 0]] (unknowns [x_r; u_r], C_r picks [α, q, θ]) and the row weights
+    ``W`` = diag(``dyn_weight`` on the dynamics rows, 1, ``q_weight``, 1) — the MPC's
+    target ``pinv(W Ms) W`` and the reserve's canard-fixed variant use the same system."""
+    nx, m = A.shape[0], B.shape[1]
+    Cr = np.zeros((3, nx))
+    Cr[:, :3] = np.eye(3)  # the state reference is on [α, q, θ] only
+    Ms = np.block([[A - np.eye(nx), B], [Cr, np.zeros((3, m))]])
+    W = np.diag([dyn_weight] * nx + [1.0, q_weight, 1.0])
+    return Ms, W
+
+
 class TargetReserve:
     """Reserve-aware target: :meth:`apply` replaces the clipping of the target.
 
@@ -77,12 +90,7 @@ class TargetReserve:
         cfg = design.config
         if config is None:
             config = cfg.reserve
-        A, B = design.discrete.A, design.discrete.B
-        nx, m = A.shape[0], B.shape[1]
-        Cr = np.zeros((3, nx))
-        Cr[:, :3] = np.eye(3)
-        Ms = np.block([[A - np.eye(nx), B], [Cr, np.zeros((3, m))]])
-        W = np.diag([cfg.target_dyn_weight] * nx + [1.0, cfg.target_q_weight, 1.0])
+        Ms, W = target_system(design.discrete.A, design.discrete.B, cfg.target_dyn_weight, cfg.target_q_weight)
         return cls(Ms, W, config)
 
     def soft_limits(self, lo: np.ndarray, hi: np.ndarray) -> tuple[float, float]:
