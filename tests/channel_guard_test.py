@@ -9,8 +9,8 @@ import math
 import numpy as np
 import pytest
 
-from dlc.laws.base import Measurement
 from dlc.sensors.channel import Channel
+from estimation_test import meas  # the shared sample Measurement
 
 
 @pytest.mark.parametrize("x", [0.5, math.pi - 0.01, 1.5 * math.pi, 2 * math.pi - 0.01, -1.5 * math.pi])
@@ -21,16 +21,6 @@ def test_an_angle_channel_returns_a_value_within_pi_of_its_input(x):
         v = ch.sense(x)
         assert abs(v - x) < 0.05  # the bias plus a few noise sd, no 2π jump
     assert v - x == pytest.approx(0.01, abs=0.005)
-
-
-def _meas(**kw) -> Measurement:
-    base = dict(t_s=0.0, alpha_rad=0.1, beta_rad=0.0, q_radps=0.0, p_radps=0.0, r_radps=0.0, theta_rad=0.05,
-                phi_rad=0.0, psi_rad=1.0, gamma_rad=-0.05, track_rad=1.0, speed_mps=70.0, ground_speed_mps=68.0,
-                mach=0.2, qbar_pa=3000.0, altitude_m=500.0, altitude_agl_m=300.0, vertical_speed_mps=-3.5,
-                north_m=0.0, east_m=0.0, nz_g=1.0, alpha_trim_rad=0.1, canard_rad=0.0, elevator_rad=0.0,
-                throttle_norm=0.5, weight_on_wheels=False)
-    base.update(kw)
-    return Measurement(**base)
 
 
 class _Law:
@@ -51,11 +41,11 @@ def test_a_guarded_law_engages_on_the_filtered_reference_not_on_the_last_raw_sam
     g = GuardedLaw(_Law(), engage_fields=("speed_mps",), tau_s=0.5)
     rng = np.random.default_rng(3)
     for k in range(360):
-        g.observe(_meas(t_s=k / 120.0, speed_mps=70.0 + float(rng.standard_normal())))
-    g.reset(_meas(t_s=3.0, speed_mps=80.0, theta_rad=0.07))
+        g.observe(meas(t_s=k / 120.0, speed_mps=70.0 + float(rng.standard_normal())))
+    g.reset(meas(t_s=3.0, speed_mps=80.0, theta_rad=0.07))
     assert g.law.engaged_on.speed_mps == pytest.approx(70.0, abs=0.5)
     assert g.law.engaged_on.theta_rad == 0.07
     h = GuardedLaw(_Law())  # no engage fields: the sample itself
-    h.reset(_meas(speed_mps=80.0))
+    h.reset(meas(speed_mps=80.0))
     assert h.law.engaged_on.speed_mps == 80.0
     assert dataclasses.is_dataclass(g.law.engaged_on)
