@@ -37,7 +37,7 @@ import numpy as np
 
 from dlc.laws.base import Commands, Measurement, PilotInput, SurfaceLimits, check_rate_hz, ground_alpha_rad
 from dlc.laws.base import plausible
-from dlc.laws.dlc_front import DLCFrontEnd, check_sensor_config, is_sensed
+from dlc.laws.dlc_front import ENGAGE_TAU_S, DLCFrontEnd, check_sensor_config, is_sensed
 from dlc.laws.monitor import ACTUATOR_TIME_CONSTANT_S
 from dlc.laws.reference_model import GammaReferenceModel, check_omega, feedforward_gains, theta_assist, trajectory_surfaces
 from dlc.laws.reserve import CanardReserve, CanardReserveConfig
@@ -49,6 +49,10 @@ from dlc.pilot.stick import StickConfig
 STATES = ("alpha_rad", "q_radps", "theta_rad")
 #: input names of the design model
 INPUTS = ("canard_rad", "elevator_rad")
+#: states of the linearisation the law set asks for (:mod:`dlc.laws.registry`): the design
+#: model's plus the airspeed, whose column gives the airspeed-gust feed-forward of the sensed law
+#: (``LQConfig.sensed_airspeed_gust_feedforward``; the design itself uses :data:`STATES` only)
+MODEL_STATES = STATES + ("speed_mps",)
 
 
 @dataclass(frozen=True)
@@ -124,6 +128,15 @@ class LQConfig:
         (:func:`dlc.laws.reference_model.theta_assist`): 0 in steady state (DLC), during the
         rise part of the Δγ comes from θ, so the trajectory needs less canard (the aft step is
         canard-limited). 0 = pure DLC trajectory.
+    sensed_airspeed_gust_feedforward : on sensed signals, gain k_V in [0, 2] of the airspeed-gust
+        feed-forward u_ff,V = −k_V·u_per_speed·ΔV_w (our addition, issue 14): ΔV_w is the wind's part
+        of the airspeed (pitot airspeed minus the INS ground speed, complementary-filtered, change
+        since engage, :class:`AirspeedGustEstimator`); u_per_speed = B_αq⁻¹ A_αq[:, V] is the
+        quasi-steady surface deflection that cancels its lift and moment (the speed column of the
+        longitudinal model, which eq. 2.4 holds constant). 0 = off; needs a design model with the
+        ``speed_mps`` state (:data:`MODEL_STATES`), else it is 0.
+    sensed_airspeed_gust_tau_s : time constant of the low-pass on the pitot − INS difference [s],
+        (0, 2] (the pitot noise; the pitot's lag beyond the INS's is matched on the INS side).
     sensed_reference_omega_radps : ω [rad/s] of the flight-path reference model
         ω³/(s + ω)³ of the sensed law (:mod:`dlc.laws.reference_model`): the stick's
         Δγ goes through it, the model-inverse feedforward of its trajectory commands
@@ -166,6 +179,8 @@ class LQConfig:
     sensed_reference_order: int = 3
     sensed_reference_theta_gain: float = 0.2
     sensed_reference_theta_washout_radps: float = 1.0
+    sensed_airspeed_gust_feedforward: float = 1.0
+    sensed_airspeed_gust_tau_s: float = 0.1
 
     def __post_init__(self):
         for name in ("q_alpha", "q_q", "q_theta", "q_i_theta", "q_i_gamma"):
@@ -205,6 +220,12 @@ class LQConfig:
         k = self.sensed_reference_theta_washout_radps
         if not (isinstance(k, (int, float)) and math.isfinite(k) and 0.05 <= k <= 20.0):
             raise ValueError(f"sensed_reference_theta_washout_radps must be in [0.05, 20] rad/s, got {k!r}")
+        k = self.sensed_airspeed_gust_feedforward
+        if not (isinstance(k, (int, float)) and math.isfinite(k) and 0.0 <= k <= 2.0):
+            raise ValueError(f"sensed_airspeed_gust_feedforward must be in [0, 2], got {k!r}")
+        k = self.sensed_airspeed_gust_tau_s
+        if not (isinstance(k, (int, float)) and math.isfinite(k) and 0.0 < k <= 2.0):
+            raise ValueError(f"sensed_airspeed_gust_tau_s must be in (0, 2] s, got {k!r}")
         if self.sensed_reference_order not in (2, 3) or isinstance(self.sensed_reference_order, bool):
             raise ValueError(f"sensed_reference_order must be 2 or 3, got {self.sensed_reference_order!r}")
         for name in ("sensed_r_canard", "sensed_r_elevator"):
@@ -237,6 +258,10 @@ class LQDesign:
         law's reference model (:func:`dlc.laws.reference_model.feedforward_gains`), or
         None when the law has no reference model (exact signals, or
         ``sensed_reference_omega_radps = 0``)
+    u_per_speed : quasi-steady [canard, elevator] per m/s of airspeed at constant α, q
+        (B_αq⁻¹ A_αq[:, V] of the linearisation's speed column) [rad/(m/s)], for the sensed
+        law's airspeed-gust feed-forward; None on exact signals, with the feed-forward off or
+        without a ``speed_mps`` state in the model
     """
 
     L: np.ndarray
@@ -250,6 +275,7 @@ class LQDesign:
     model: LinearModel
     config: LQConfig
     reference_ff: np.ndarray | None = None
+    u_per_speed: np.ndarray | None = None
 
     @property
     def K(self) -> np.ndarray:
@@ -320,7 +346,47 @@ def design_lq(model: LinearModel, config: LQConfig | None = None) -> LQDesign:
     ff = None
     if sensed and cfg.sensed_reference_omega_radps > 0.0:  # two degrees of freedom (dlc.laws.reference_model)
         ff = feedforward_gains(m3, ACTUATOR_TIME_CONSTANT_S)
-    return LQDesign(L, Li, Kaw, Rf, Aa, Ba, E, u_per_gamma, m3, cfg, ff)
+    u_per_speed = None
+    if sensed and cfg.sensed_airspeed_gust_feedforward > 0.0 and "speed_mps" in model.state_names:
+        # the speed column of the α̇ and q̇ rows (lift and moment ∝ V²), held constant by eq. 2.4:
+        # B_αq u = −A_αq[:, V] ΔV cancels an airspeed change's force and moment (quasi-steady)
+        names = model.state_names
+        rows = [names.index("alpha_rad"), names.index("q_radps")]
+        u_per_speed = np.linalg.solve(m3.B[:2], np.asarray(model.A, dtype=float)[rows, names.index("speed_mps")])
+    return LQDesign(L, Li, Kaw, Rf, Aa, Ba, E, u_per_gamma, m3, cfg, ff, u_per_speed)
+
+
+class AirspeedGustEstimator:
+    """The wind's part of the airspeed from the pitot and the INS (complementary filter).
+
+    ΔV_w = LP_τ(V_pitot − LAG(|V_g|)), |V_g| = √(V_h² + ḣ²) of the INS ground velocity (the
+    aircraft's own speed changes, fast and clean); LAG matches the pitot's lag beyond the INS's,
+    so the difference is the wind along the flight path (plus the pitot's noise, which the
+    low-pass τ takes out). Our addition (issue 14; the LQ's counterpart of the MPC's speed model).
+
+    Parameters
+    ----------
+    tau_s : low-pass time constant [s]
+    dt_s : update interval [s]
+    lag_s : the pitot's lag to match on the INS speed [s] (0 = none)
+    """
+
+    def __init__(self, tau_s: float, dt_s: float, lag_s: float = 0.0):
+        from dlc.laws.estimation import _Lag, _Lowpass
+
+        self._lp = _Lowpass(tau_s, dt_s)
+        self._lag = _Lag(lag_s, dt_s)
+        self._engage = _Lowpass(ENGAGE_TAU_S, dt_s)
+        self.value_mps = math.nan
+        self.engage_mps = math.nan
+
+    def update(self, meas: Measurement) -> float:
+        """One step; returns ΔV_w [m/s] (held when an input is not finite)."""
+        vg = math.hypot(meas.ground_speed_mps, meas.vertical_speed_mps)
+        if math.isfinite(vg) and math.isfinite(meas.speed_mps):
+            self.value_mps = self._lp.update(meas.speed_mps - self._lag.update(vg))
+            self.engage_mps = self._engage.update(self.value_mps)
+        return self.value_mps
 
 
 def saturate(u_cmd: np.ndarray, u_prev: np.ndarray, dt_s: float, limits: SurfaceLimits) -> np.ndarray:
@@ -367,6 +433,13 @@ class LQLaw:
         if design.reference_ff is not None:
             self.reference = GammaReferenceModel(self.config.sensed_reference_omega_radps, self.dt_s,
                                                  self.config.sensed_reference_order)
+        #: the airspeed-gust estimator of the sensed law (None: no airspeed-gust feed-forward)
+        self.speed_gust = None
+        if self.sensed and design.u_per_speed is not None:
+            sp = self.config.sensors
+            self.speed_gust = AirspeedGustEstimator(self.config.sensed_airspeed_gust_tau_s, self.dt_s,
+                                                    max(sp.pitot_static.lag_s - sp.ins.lag_s, 0.0))
+        self.airspeed_gust0_mps = 0.0
         self._zero_state()
         # canard authority reserve (issue 9 item 4): the one hook is in update(), before saturate()
         if reserve is None:  # with the governor: both keep canard headroom (the demos of saturation turn both off)
@@ -386,6 +459,7 @@ class LQLaw:
         self.governor_rad = 0.0
         self._governor_dir = 0.0
         self.alpha_wind_rad = 0.0
+        self.airspeed_gust_mps = 0.0  # ΔV_w since engage (sensed law's airspeed-gust feed-forward)
         self.gust_ff_scale = 1.0
         self.x = np.zeros(3)
         self.gamma_model = np.zeros(3)  # [Δγm, γ̇m, γ̈m] of the reference model
@@ -400,6 +474,8 @@ class LQLaw:
     def observe(self, meas: Measurement) -> None:
         """A sample before engage (feeds the engage filters on sensed signals)."""
         self.front.observe(meas)
+        if self.speed_gust is not None:
+            self.speed_gust.update(meas)
 
     def reset(self, meas: Measurement) -> None:
         """Engage at ``meas``: θ₀, γ₀ and the surface positions become the
@@ -426,6 +502,9 @@ class LQLaw:
         self.u_unsat = self.u0.copy()
         self.u_demand = self.u0.copy()
         self.u_sat = self.u0.copy()
+        if self.speed_gust is not None:  # the steady wind at engage is trimmed (engage-filtered, never one sample)
+            v0 = self.speed_gust.engage_mps
+            self.airspeed_gust0_mps = v0 if math.isfinite(v0) else math.nan
         self._engaged = True
 
     def update(self, meas: Measurement, pilot: PilotInput) -> Commands:
@@ -498,6 +577,12 @@ class LQLaw:
         e = np.array([self.theta0_rad + self.x_ref_theta[2] - theta, self.gamma_ref_eff_rad - gamma])
         self.xi = self.xi + self.dt_s * (e + d.Kaw @ (self.u_unsat - self.u_sat))
         self.alpha_wind_rad = a_w - self.front.alpha_wind0_rad  # change since engage (the rest is trimmed)
+        if self.speed_gust is not None:
+            dv = self.speed_gust.update(meas)
+            if not math.isfinite(self.airspeed_gust0_mps):
+                self.airspeed_gust0_mps = dv  # engaged without pre-engage samples
+            if math.isfinite(dv):
+                self.airspeed_gust_mps = dv - self.airspeed_gust0_mps
         alpha = a_gnd if cfg.alpha_over_ground else a_gnd + a_w
         x = np.array([alpha - a_trim, meas.q_radps, theta - self.theta0_rad])
         self.x = x
@@ -516,8 +601,12 @@ class LQLaw:
             u = self.u0 + self.u_ff - d.L @ x - d.Li @ self.xi
         else:
             u = self.u0 - d.L @ (x + d.Rf @ r) - d.Li @ self.xi  # eq. 4.5
-        if cfg.gust_feedforward > 0.0:
-            u = u + self._limit_gust_ff(u, -cfg.gust_feedforward * d.u_per_gamma * self.alpha_wind_rad)
+        ff = -cfg.gust_feedforward * d.u_per_gamma * self.alpha_wind_rad if cfg.gust_feedforward > 0.0 else None
+        if self.speed_gust is not None:  # the sensed law's airspeed-gust feed-forward
+            fv = -cfg.sensed_airspeed_gust_feedforward * d.u_per_speed * self.airspeed_gust_mps
+            ff = fv if ff is None else ff + fv
+        if ff is not None:
+            u = u + self._limit_gust_ff(u, ff)
         if not np.all(np.isfinite(u)):
             self.invalid_count += 1
             return self._commands()
@@ -602,6 +691,7 @@ class LQLaw:
             "lq_alpha_trim_smooth_rad": float(self.alpha_trim.value),
             "lq_dalpha_rad": float(self.x[0]),
             "lq_alpha_wind_rad": float(self.alpha_wind_rad),
+            "lq_airspeed_gust_mps": float(self.airspeed_gust_mps),
             "lq_gust_ff_scale": float(self.gust_ff_scale),
             **self._reference_telemetry(),
             **self.front.telemetry("lq"),

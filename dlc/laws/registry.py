@@ -91,12 +91,12 @@ def _law_sets() -> tuple[LawSet, ...]:
     """The registry: one line per law set (imports here, so that importing the
     registry stays cheap)."""
     from dlc.laws.conventional import ConventionalConfig, build_conventional_laws
-    from dlc.laws.lq import INPUTS, STATES, LQConfig, build_lq_laws
+    from dlc.laws.lq import INPUTS, MODEL_STATES as LQ_STATES, LQConfig, build_lq_laws
     from dlc.laws.mpc import MODEL_STATES as MPC_STATES, MPCConfig, build_mpc_laws
 
     return (
         LawSet("conventional", ConventionalConfig, build_conventional_laws, stick="pitch_rate"),
-        LawSet("lq", LQConfig, build_lq_laws, stick="gamma", model_states=STATES, model_inputs=INPUTS),
+        LawSet("lq", LQConfig, build_lq_laws, stick="gamma", model_states=LQ_STATES, model_inputs=INPUTS),
         LawSet("mpc", MPCConfig, build_mpc_laws, stick="gamma", defaults={"solver": "fast"},
                model_states=MPC_STATES, model_inputs=INPUTS),
         LawSet("mpc-osqp", MPCConfig, build_mpc_laws, stick="gamma", defaults={"solver": "osqp"},
