@@ -368,3 +368,93 @@ def test_gust_feedforward_keeps_canard_headroom():
 def test_gust_headroom_validation():
     with pytest.raises(ValueError, match="gust_canard_headroom_deg"):
         LQConfig(gust_canard_headroom_deg=40.0)
+
+
+# -- airspeed-gust feed-forward of the sensed law (issue 14) -------------------------------------------
+G_MPS2, V_MPS = 9.80665, 95.0
+#: the speed column of the α̇ and q̇ rows from lift ∝ V² at trim (L = m g): ∂α̇/∂V = −2 g / V²; the
+#: moment at trim is zero, so ∂q̇/∂V = 0 (an independent source, not the code's linearisation)
+SPEED_COLUMN = np.array([-2.0 * G_MPS2 / V_MPS ** 2, 0.0])
+
+
+def _speed_model():
+    m3 = pitch_model(MODEL)
+    A = np.zeros((4, 4))
+    A[:3, :3] = m3.A
+    A[:2, 3] = SPEED_COLUMN
+    B = np.vstack([m3.B, np.zeros((1, 2))])
+    return LinearModel(A, B, m3.state_names + ("speed_mps",), m3.input_names)
+
+
+def _typical_sensors(**overrides):
+    from dlc.sensors import sensor_config
+
+    return sensor_config("typical", overrides or None)
+
+
+def _sensed_commands(cfg, airspeed_gust_mps, ground_speed_change_mps=0.0, steps=240):
+    """The sensed law on constant (noise-free) samples for ``steps``, then the pitot airspeed up by
+    ``airspeed_gust_mps`` and the INS ground speed by ``ground_speed_change_mps`` for ``steps``:
+    the unsaturated command before and after."""
+    d = design_lq(_speed_model(), cfg)
+    law = LQLaw(d)
+    trim = LinearTrim()
+    m0 = measurement_from_linear(0.0, np.zeros(3), np.array([0.0, trim.elevator_rad]), trim)
+    m0 = dataclasses.replace(m0, ground_speed_mps=m0.speed_mps, vertical_speed_mps=0.0, gamma_rad=0.0,
+                             theta_rad=m0.alpha_rad, track_rad=0.0, psi_rad=0.0, phi_rad=0.0)
+    dt = law.dt_s
+    for k in range(int(law.engage_history_s / dt) + 1):
+        law.observe(dataclasses.replace(m0, t_s=k * dt))
+    t = int(law.engage_history_s / dt) * dt
+    law.reset(dataclasses.replace(m0, t_s=t))
+    for _ in range(steps):
+        t += dt
+        law.update(dataclasses.replace(m0, t_s=t), PilotInput())
+    u_calm = law.u_unsat.copy()
+    xi_calm = law.xi.copy()
+    for _ in range(steps):
+        t += dt
+        law.update(dataclasses.replace(m0, t_s=t, speed_mps=m0.speed_mps + airspeed_gust_mps,
+                                       ground_speed_mps=m0.ground_speed_mps + ground_speed_change_mps), PilotInput())
+    return d, law, u_calm, law.u_unsat.copy(), xi_calm
+
+
+def test_airspeed_gust_feedforward_cancels_the_lift_of_the_wind_along_the_path():
+    """A head gust (pitot airspeed +1 m/s, INS ground speed unchanged): the sensed law's command moves
+    by −u_per_speed·ΔV_w, the deflection whose force and moment cancel the speed column of the α̇ and
+    q̇ rows (lift ∝ V²); the same speed change seen by the INS too (the aircraft's own speed) moves
+    nothing (the complementary filter passes only the wind's part)."""
+    cfg = LQConfig(sensors=_typical_sensors(), sensed_reference_theta_gain=0.0)
+    d, law, u_calm, u_gust, xi_calm = _sensed_commands(cfg, 1.0)
+    B2 = d.model.B[:2]
+    assert np.allclose(B2 @ d.u_per_speed, SPEED_COLUMN, atol=1e-12)
+    # α̇ per m/s −2 g / V² = −2.2e-3 1/s: a head gust adds lift, so its feed-forward −u_per_speed·ΔV_w
+    # moves the surfaces the way of a γ reduction (against the steady deflection per +Δγ)
+    assert float(-d.u_per_speed @ d.u_per_gamma) < 0.0
+    # after 2 s (20 τ of the filter) the feed-forward is through; the integrators have moved little
+    du = u_gust - u_calm
+    du_int = -d.Li @ (law.xi - xi_calm)
+    assert np.allclose(du - du_int, -d.u_per_speed * 1.0, rtol=0.02, atol=1e-6)
+    assert law.telemetry()["lq_airspeed_gust_mps"] == pytest.approx(1.0, rel=1e-3)
+    # the aircraft's own speed change (pitot and INS alike): no feed-forward
+    _, law2, u_calm2, u_same, xi2 = _sensed_commands(cfg, 1.0, ground_speed_change_mps=1.0)
+    assert law2.telemetry()["lq_airspeed_gust_mps"] == pytest.approx(0.0, abs=1e-6)
+    # (what moves is the integrators and the estimators' transient: < 1 % of the head gust's deflection)
+    assert np.all(np.abs(u_same - u_calm2 + d.Li @ (law2.xi - xi2)) < 0.01 * np.abs(d.u_per_speed))
+
+
+def test_airspeed_gust_feedforward_only_on_sensed_signals_and_switchable():
+    assert design_lq(_speed_model(), LQConfig()).u_per_speed is None  # exact signals: unchanged law
+    assert design_lq(_speed_model(), LQConfig(sensors=_typical_sensors(),
+                                              sensed_airspeed_gust_feedforward=0.0)).u_per_speed is None
+    assert design_lq(MODEL, LQConfig(sensors=_typical_sensors())).u_per_speed is None  # no speed state
+    law = LQLaw(design_lq(_speed_model(), LQConfig(sensors=_typical_sensors())))
+    assert law.speed_gust is not None and law.speed_gust._lag.a < 1.0  # the pitot's extra lag matched
+
+
+@pytest.mark.parametrize("kw", [dict(sensed_airspeed_gust_feedforward=2.5), dict(sensed_airspeed_gust_feedforward=-0.1),
+                                dict(sensed_airspeed_gust_tau_s=0.0), dict(sensed_airspeed_gust_tau_s=float("nan"))])
+def test_airspeed_gust_config_validation(kw):
+    with pytest.raises(ValueError) as e:
+        LQConfig(**kw)
+    assert next(iter(kw)) in str(e.value)
