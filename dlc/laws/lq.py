@@ -137,6 +137,11 @@ class LQConfig:
         ``speed_mps`` state (:data:`MODEL_STATES`), else it is 0.
     sensed_airspeed_gust_tau_s : time constant of the low-pass on the pitot − INS difference [s],
         (0, 2] (the pitot noise; the pitot's lag beyond the INS's is matched on the INS side).
+    sensed_reserve_holds_integrators : on sensed signals the integrators (eq. 4.4) hold while the
+        canard reserve (:mod:`dlc.laws.reserve`) holds the canard (conditional integration, our
+        addition): the direct lift of the demand beyond the reserve is lost while the reserve moves its
+        pitching moment to the elevator, so integrating the γ and θ errors then only winds up and
+        pitches the aircraft for the missing lift (the canard-limited aft step). False: integrate.
     sensed_reference_omega_radps : ω [rad/s] of the flight-path reference model
         ω³/(s + ω)³ of the sensed law (:mod:`dlc.laws.reference_model`): the stick's
         Δγ goes through it, the model-inverse feedforward of its trajectory commands
@@ -169,18 +174,19 @@ class LQConfig:
     limits: SurfaceLimits = field(default_factory=SurfaceLimits)
     sensors: object = None
     sensed_q_alpha: float = 0.5
-    sensed_q_q: float = 45.0
+    sensed_q_q: float = 100.0
     sensed_q_theta: float = 240.0
     sensed_q_i_theta: float = 1000.0
-    sensed_q_i_gamma: float = 2500.0
-    sensed_r_canard: float = 36.0
-    sensed_r_elevator: float = 224.0
+    sensed_q_i_gamma: float = 10000.0
+    sensed_r_canard: float = 72.0
+    sensed_r_elevator: float = 448.0
     sensed_reference_omega_radps: float = 3.4
     sensed_reference_order: int = 3
     sensed_reference_theta_gain: float = 0.2
     sensed_reference_theta_washout_radps: float = 1.0
     sensed_airspeed_gust_feedforward: float = 1.0
     sensed_airspeed_gust_tau_s: float = 0.1
+    sensed_reserve_holds_integrators: bool = True
 
     def __post_init__(self):
         for name in ("q_alpha", "q_q", "q_theta", "q_i_theta", "q_i_gamma"):
@@ -226,6 +232,9 @@ class LQConfig:
         k = self.sensed_airspeed_gust_tau_s
         if not (isinstance(k, (int, float)) and math.isfinite(k) and 0.0 < k <= 2.0):
             raise ValueError(f"sensed_airspeed_gust_tau_s must be in (0, 2] s, got {k!r}")
+        if not isinstance(self.sensed_reserve_holds_integrators, bool):
+            raise ValueError("sensed_reserve_holds_integrators must be a bool, got "
+                             f"{self.sensed_reserve_holds_integrators!r}")
         if self.sensed_reference_order not in (2, 3) or isinstance(self.sensed_reference_order, bool):
             raise ValueError(f"sensed_reference_order must be 2 or 3, got {self.sensed_reference_order!r}")
         for name in ("sensed_r_canard", "sensed_r_elevator"):
@@ -575,7 +584,9 @@ class LQLaw:
         else:
             self.gamma_ref_eff_rad = self._govern(self.gamma_ref_rad - self.gamma0_rad) + self.gamma0_rad
         e = np.array([self.theta0_rad + self.x_ref_theta[2] - theta, self.gamma_ref_eff_rad - gamma])
-        self.xi = self.xi + self.dt_s * (e + d.Kaw @ (self.u_unsat - self.u_sat))
+        if not (cfg.sensed_reserve_holds_integrators and self.reserve.active):
+            self.xi = self.xi + self.dt_s * (e + d.Kaw @ (self.u_unsat - self.u_sat))
+        # else conditional integration: the integrators hold while the reserve holds the canard (last sample)
         self.alpha_wind_rad = a_w - self.front.alpha_wind0_rad  # change since engage (the rest is trimmed)
         if self.speed_gust is not None:
             dv = self.speed_gust.update(meas)
