@@ -458,3 +458,41 @@ def test_airspeed_gust_config_validation(kw):
     with pytest.raises(ValueError) as e:
         LQConfig(**kw)
     assert next(iter(kw)) in str(e.value)
+
+
+def _reserve_run(hold: bool, steps=600):
+    """The sensed law on constant samples (the aircraft does not respond) with the stick full aft: the
+    integrated γ error drives the canard demand into the reserve. Returns [(reserve active before the
+    step, Δxi of the step)]."""
+    cfg = LQConfig(sensors=_typical_sensors(), sensed_reserve_holds_integrators=hold, governor=False)
+    law = LQLaw(design_lq(_speed_model(), cfg), reserve=CanardReserveConfig(enabled=True))
+    trim = LinearTrim()
+    m0 = measurement_from_linear(0.0, np.zeros(3), np.array([0.0, trim.elevator_rad]), trim)
+    m0 = dataclasses.replace(m0, ground_speed_mps=m0.speed_mps, vertical_speed_mps=0.0, gamma_rad=0.0,
+                             theta_rad=m0.alpha_rad, track_rad=0.0, psi_rad=0.0, phi_rad=0.0)
+    law.reset(m0)
+    out, t = [], 0.0
+    for _ in range(steps):
+        t += law.dt_s
+        active, xi = law.reserve.active, law.xi.copy()
+        law.update(dataclasses.replace(m0, t_s=t), PilotInput(pitch_stick=1.0))
+        out.append((active, law.xi - xi))
+    return out
+
+
+def test_integrators_hold_while_the_canard_reserve_holds_the_canard():
+    """Conditional integration of the sensed law: while the reserve keeps the canard inside its travel
+    (its pitching moment moved to the elevator, its lift lost) the θ and γ integrators do not move;
+    without the option they go on integrating the γ error."""
+    held = _reserve_run(True)
+    assert sum(a for a, _ in held) > 50  # the reserve was reached
+    assert all(np.all(dxi == 0.0) for a, dxi in held if a)
+    assert any(np.any(dxi != 0.0) for a, dxi in held if not a)
+    free = _reserve_run(False)
+    assert sum(a for a, _ in free) > 50
+    assert all(np.any(dxi != 0.0) for a, dxi in free if a)
+
+
+def test_reserve_hold_validation():
+    with pytest.raises(ValueError, match="sensed_reserve_holds_integrators"):
+        LQConfig(sensed_reserve_holds_integrators=1)
