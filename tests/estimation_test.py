@@ -312,3 +312,97 @@ def test_butterworth2_lowpass_matches_the_analytic_magnitude():
     for bad in ((0.0, dt), (fc, 0.0), (30.0, dt), (math.nan, dt)):
         with pytest.raises(ValueError):
             butterworth2_lowpass(*bad)
+
+
+# -- the radar altimeter in the vertical channel (RadarBaroInertialFilter) ------------------------
+#: the radar of the `typical` set per law step at 120 Hz (0.3 m + 1 % of h, 20 Hz: held 6 steps, 0.05 s lag)
+RADAR = dict(radar_noise_var=0.3 ** 2, radar_noise_frac=0.01, radar_hold=6.0, radar_lag_s=0.05,
+             radar_max_height_m=1500.0, terrain_var_per_m=1e-3)
+
+
+def _radar_lagged(agl, lag_s=0.05):
+    ch = Channel(np.random.SeedSequence(2), 1, lag_coefficient(lag_s, DT))
+    ch.reset(agl[0])
+    return np.array([ch.sense(x) for x in agl])
+
+
+def test_radar_channel_without_a_radar_is_the_baro_inertial_channel():
+    """The radar invalid throughout (NaN, or above its valid height): the time-varying filter,
+    started from the stationary covariance, gives the stationary baro-inertial filter's ḣ̂."""
+    from dlc.laws.estimation import RadarBaroInertialFilter
+
+    t, u, ins, baro, v, _ = _noisy_run(3, 6000)
+    ref = BaroInertialFilter(*VERT.values())
+    ref.reset(ins[0], baro[0])
+    a = np.array([ref.update(u[k], ins[k], baro[k]) for k in range(1, len(t))])
+    for radar in (math.nan, 2000.0):  # no reading; a reading above max_height_m
+        f = RadarBaroInertialFilter(*VERT.values(), **RADAR)
+        f.reset(ins[0], baro[0])
+        b = np.array([f.update(u[k], ins[k], baro[k], radar, 80.0) for k in range(1, len(t))])
+        assert np.max(np.abs(a - b)) < 1e-9
+        assert f.radar_updates == 0 and math.isnan(f.radar_offset_m) and f.invalid_count == 0
+
+
+def test_radar_channel_is_complementary_and_finds_the_terrain_offset():
+    """Consistent signals through a manoeuvre with the runway 50 m above sea level, a 3 m baro
+    bias and a 0.4 m radar bias: ḣ̂ is the true vertical speed (no lag) and the offset state
+    settles on baro bias + terrain elevation − radar bias."""
+    from dlc.laws.estimation import RadarBaroInertialFilter
+
+    t, acc, v, h = _vertical_truth(6000)
+    baro = _baro_lagged(h) + 3.0
+    radar = _radar_lagged(h - 50.0) + 0.4
+    f = RadarBaroInertialFilter(*VERT.values(), **RADAR)
+    f.reset(-5.0, 503.0)
+    est = np.array([f.update(acc[k], v[k], baro[k], radar[k], 80.0) for k in range(len(t))])
+    assert np.max(np.abs(est - v)) < 1e-6
+    assert f.radar_offset_m == pytest.approx(3.0 + 50.0 - 0.4, abs=1e-3)
+    assert f.radar_updates == len(t)
+
+
+def test_radar_channel_estimates_a_constant_accelerometer_offset():
+    """Consistent INS ḣ and barometric altitude, the acceleration off by a constant 0.05 m/s² (an
+    n_z bias of 5 mg): the offset state takes it up and ḣ̂ stays on the truth; the stationary
+    baro-inertial filter, whose Gauss-Markov error state (0.03 m/s², 2 s) cannot hold a constant,
+    keeps a steady ḣ̂ error."""
+    from dlc.laws.estimation import RadarBaroInertialFilter
+
+    t, acc, v, h = _vertical_truth(18000)
+    baro = _baro_lagged(h) + 3.0
+    u = acc + 0.05
+    ref = BaroInertialFilter(*VERT.values())
+    f = RadarBaroInertialFilter(*VERT.values(), **RADAR, accel_offset_sd=0.05)
+    ref.reset(-5.0, 503.0)
+    f.reset(-5.0, 503.0)
+    a = np.array([ref.update(u[k], v[k], baro[k]) for k in range(len(t))])
+    b = np.array([f.update(u[k], v[k], baro[k], math.nan, 80.0) for k in range(len(t))])
+    late = slice(12000, None)
+    assert np.min(np.abs(a[late] - v[late])) > 0.005  # the offset biases the baro-inertial ḣ̂
+    assert np.max(np.abs(b[late] - v[late])) < 0.05 * np.min(np.abs(a[late] - v[late]))
+    assert f.x[7] == pytest.approx(0.05, abs=0.002)
+
+
+def test_radar_channel_falls_back_when_the_radar_fails_and_restarts_its_offset():
+    """The radar NaN for 20 s, then back with a 5 m jump (another terrain): every estimate stays
+    finite, ḣ̂ within the baro-inertial error while it is lost, and the offset restarts on
+    the new reading (no 5 m step into ĥ)."""
+    from dlc.laws.estimation import RadarBaroInertialFilter
+
+    t, u, ins, baro, v, _ = _noisy_run(6, 12000)
+    _t, _a, _v, h = _vertical_truth(12000, 6)
+    radar = _radar_lagged(h - 50.0) + 0.3 * np.random.default_rng(7).standard_normal(len(t))
+    radar[6000:] += 5.0
+    f = RadarBaroInertialFilter(*VERT.values(), **RADAR)
+    f.reset(ins[0], baro[0])
+    out = []
+    for k in range(len(t)):
+        r = radar[k] if not 3600 <= k < 6000 else math.nan
+        out.append(f.update(u[k], ins[k], baro[k], r, 80.0))
+        if k == 5999:
+            off_before = f.radar_offset_m
+    e = np.array(out) - v
+    assert np.all(np.isfinite(out)) and np.all(np.isfinite(f.P))
+    assert f.radar_updates == len(t) - 2400
+    assert np.max(np.abs(e[3600:6000])) < 0.2
+    assert f.radar_offset_m == pytest.approx(off_before - 5.0, abs=1.0)
+    assert np.max(np.abs(e[6000:])) < 0.2

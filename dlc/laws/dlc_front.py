@@ -36,8 +36,8 @@ from dataclasses import dataclass
 import numpy as np
 
 from dlc.laws.base import Measurement, SurfaceLimits
-from dlc.laws.estimation import (G0_MPS2, BaroInertialFilter, EngageReference, InertialEstimator, ValidityGuard,
-                                 WindAlphaEstimator)
+from dlc.laws.estimation import (G0_MPS2, BaroInertialFilter, EngageReference, InertialEstimator,
+                                 RadarBaroInertialFilter, ValidityGuard, WindAlphaEstimator)
 from dlc.laws.trim_alpha import MovingAverage
 from dlc.pilot.stick import StickConfig, StickMapper
 
@@ -60,6 +60,9 @@ ACCEL_MODEL_SD_MPS2 = 0.05
 #: correlation time [s] (docs/sensors.md: its spectrum on a landing run, truth signals)
 ACCEL_ERROR_SD_MPS2 = 0.03
 ACCEL_ERROR_TIME_S = 2.0
+#: the terrain under the approach as the radar offset's process: a random walk along the track,
+#: variance per metre flown [m²/m] (docs/sensors.md)
+TERRAIN_VAR_PER_M = 1e-3
 #: a vane whose output has not changed for this long is taken as failed (stuck) [s]:
 #: with noise on every sample a working vane never repeats its reading for 30 samples
 VANE_STUCK_S = 0.5
@@ -75,7 +78,7 @@ def check_sensor_config(value, name: str = "sensors") -> None:
         raise ValueError(f"{name} must be a dlc.sensors.SensorConfig or None, got {type(value).__name__}")
 
 
-def inertial_estimator(sensors, dt_s: float) -> InertialEstimator:
+def inertial_estimator(sensors, dt_s: float, radar: bool = True) -> InertialEstimator:
     """The :class:`InertialEstimator` of the law-side estimation for the sensor set ``sensors``
     at the law step ``dt_s``: θ̂ rate-aided on the gyros, ḣ̂ from the baro-inertial vertical
     channel (:class:`BaroInertialFilter`: n_z, INS vertical speed with its Gauss-Markov drift,
@@ -92,8 +95,15 @@ def inertial_estimator(sensors, dt_s: float) -> InertialEstimator:
 
     vsp, baro = sp["vertical_speed_mps"], sp["altitude_m"]
     accel_var = max(sp["nz_g"].white_variance, 1e-14) * G0_MPS2 * G0_MPS2 + ACCEL_MODEL_SD_MPS2 ** 2
-    vertical = BaroInertialFilter(dt_s, accel_var, ACCEL_ERROR_SD_MPS2, ACCEL_ERROR_TIME_S, var("vertical_speed_mps"),
-                                  max(vsp.drift_sd, 1e-6), max(vsp.drift_time_s, 1.0), var("altitude_m"), baro.lag_s)
+    args = (dt_s, accel_var, ACCEL_ERROR_SD_MPS2, ACCEL_ERROR_TIME_S, var("vertical_speed_mps"),
+            max(vsp.drift_sd, 1e-6), max(vsp.drift_time_s, 1.0), var("altitude_m"), baro.lag_s)
+    if radar:
+        ra, rc = sensors.radar_altimeter, sp["altitude_agl_m"]
+        vertical = RadarBaroInertialFilter(*args, max(rc.white_variance, 1e-6), ra.noise_percent / 100.0,
+                                           max(1.0, 1.0 / (rc.rate_hz * dt_s)), rc.lag_s, ra.max_height_m,
+                                           TERRAIN_VAR_PER_M, max(sp["nz_g"].bias_sd, 1e-6) * G0_MPS2)
+    else:
+        vertical = BaroInertialFilter(*args)
     w = {k: max(v.white_variance, 1e-14) for k, v in sp.items()}
     return InertialEstimator(dt_s, w["theta_rad"], w["q_radps"], w["vertical_speed_mps"], w["nz_g"],
                              accel_model_sd_mps2=ACCEL_MODEL_SD_MPS2, vertical=vertical)

@@ -611,6 +611,199 @@ class BaroInertialFilter:
         return x[1]
 
 
+#: state of :class:`RadarBaroInertialFilter`: the baro-inertial states, the radar offset and the lagged radar height
+RADAR_BARO_INERTIAL_STATES = BARO_INERTIAL_STATES + ("radar_offset_m", "radar_lagged_m", "accel_offset_mps2")
+
+
+class RadarBaroInertialFilter:
+    """The baro-inertial vertical channel (:class:`BaroInertialFilter`) with the radar
+    altimeter as a second height measurement near the ground: a time-varying Kalman filter.
+
+    Two states are added to [h, ḣ, b, d, h_L] (:func:`baro_inertial_design`, whose model and
+    variances it keeps):
+
+        o⁺   = o + w_o,  var(w_o) = q_t V_g Δt      (offset between the barometric height h
+                                                   and the radar's height above the terrain:
+                                                   the terrain's elevation, the baro bias and
+                                                   the radar's bias; the terrain a random walk
+                                                   along the track, q_t [m²/m])
+        r_L⁺ = r_L + a_r (h⁺ − o⁺ − r_L)            (the radar's lag, as in dlc.sensors)
+
+    measured z₃ = r_L + v₃ (the radar height), var(v₃) = (n₀² + (p·r_L)² + q²/12) × the law
+    steps a sample is held, the radar's noise at the predicted height. The radar is used only
+    while its reading is finite and below ``radar_max_height_m``; without it the filter is
+    the baro-inertial channel (its covariance propagates, the offset's grows by the terrain
+    walk). On the first radar sample (and after a gap of ``RADAR_RESTART_S``) the offset starts
+    at ĥ − z₃ with the covariance that implies. The covariance is propagated every step
+    (P ← A P Aᵀ + G Q Gᵀ) and the valid measurements are applied one at a time (diagonal R),
+    starting from the stationary covariance of the baro-inertial channel: with the radar
+    invalid throughout it is that channel.
+
+    Use: ``reset(vs, h_baro)``, then ``update(a_up, vs, h_baro, h_radar, ground_speed) -> ḣ̂``
+    once per law step (NaN: that measurement left out, counted in :attr:`invalid_count`; a
+    radar above its valid height is not counted).
+
+    Attributes
+    ----------
+    x : the state (:data:`RADAR_BARO_INERTIAL_STATES`); P : its covariance (7×7)
+    vs_mps, vs_drift_mps, radar_offset_m : ḣ̂, d̂, ô
+    vs_error_var : the baro-inertial channel's stationary variance of ḣ̂ [(m/s)²] (no radar)
+    radar_updates : law steps with a radar update since :meth:`reset`
+    design : the baro-inertial design (:func:`baro_inertial_design`)
+    """
+
+    #: a radar valid again after this gap restarts its offset [s]
+    RADAR_RESTART_S = 5.0
+
+    def __init__(self, dt_s: float, accel_var: float, accel_error_sd: float, accel_error_time_s: float, vs_var: float,
+                 vs_drift_sd: float, vs_drift_time_s: float, baro_var: float, baro_lag_s: float,
+                 radar_noise_var: float, radar_noise_frac: float, radar_hold: float, radar_lag_s: float,
+                 radar_max_height_m: float, terrain_var_per_m: float, accel_offset_sd: float = 0.0):
+        for name, v in (("radar_noise_var", radar_noise_var), ("radar_hold", radar_hold),
+                        ("radar_max_height_m", radar_max_height_m), ("terrain_var_per_m", terrain_var_per_m)):
+            if not (isinstance(v, (int, float)) and math.isfinite(v) and v > 0.0):
+                raise ValueError(f"{name} must be a positive finite number, got {v!r}")
+        for name, v in (("radar_noise_frac", radar_noise_frac), ("radar_lag_s", radar_lag_s)):
+            if not (isinstance(v, (int, float)) and math.isfinite(v) and v >= 0.0):
+                raise ValueError(f"{name} must be a finite number >= 0, got {v!r}")
+        self.dt_s = dt = float(dt_s)
+        d = baro_inertial_design(dt, float(accel_var), float(accel_error_sd), float(accel_error_time_s),
+                                 float(vs_var), float(vs_drift_sd), float(vs_drift_time_s), float(baro_var),
+                                 float(baro_lag_s))
+        self.design = d
+        a_r = 1.0 if radar_lag_s == 0.0 else _Lag(float(radar_lag_s), dt).a
+        h2 = 0.5 * dt * dt
+        A = np.zeros((8, 8))
+        A[:5, :5] = d["A"]
+        A[5, 5] = 1.0
+        A[6] = a_r * np.array([1.0, dt, -h2, 0.0, 0.0, -1.0, 0.0, -h2])
+        A[6, 6] += 1.0 - a_r
+        A[:5, 7] = d["A"][:, 2]  # the constant offset β of u enters as b does
+        A[2, 7] = 0.0
+        A[7, 7] = 1.0
+        B = np.zeros(8)
+        B[:5] = d["B"]
+        B[6] = a_r * h2
+        phi_b, phi_d = d["phi_b"], d["phi_d"]
+        # process noise: w_a through B, w_b on b, w_d on d (baro_inertial_design's Qn), w_o on o
+        self._q_base = (np.outer(B, B) * float(accel_var))
+        self._q_base[2, 2] += accel_error_sd ** 2 * (1.0 - phi_b * phi_b)
+        self._q_base[3, 3] += vs_drift_sd ** 2 * (1.0 - phi_d * phi_d)
+        g_o = np.zeros(8)
+        g_o[5], g_o[6] = 1.0, -a_r
+        self._q_o = np.outer(g_o, g_o)
+        self._A, self._At, self._B = A, A.T.copy(), B
+        self._a, self._a_r, self._phi_b, self._phi_d = d["a"], a_r, phi_b, phi_d
+        self._p0 = np.zeros((8, 8))
+        self._p0[:5, :5] = d["P"]
+        self._p0[7, 7] = float(accel_offset_sd) ** 2
+        self._vs_var, self._baro_var = float(vs_var), float(baro_var)
+        self._r_n0, self._r_p2, self._r_hold = float(radar_noise_var), float(radar_noise_frac) ** 2, float(radar_hold)
+        self.radar_max_height_m = float(radar_max_height_m)
+        self.terrain_var_per_m = float(terrain_var_per_m)
+        self.vs_error_var = float(d["P"][1, 1])
+        self.reset(math.nan, math.nan)
+
+    def reset(self, vs_mps: float, h_baro_m: float) -> None:
+        """Start at ḣ̂ = ``vs_mps``, ĥ = ĥ_L = ``h_baro_m`` with the channel's stationary
+        covariance; the radar offset unknown until the first radar sample."""
+        self.x = np.array([float(h_baro_m), float(vs_mps), 0.0, 0.0, float(h_baro_m), 0.0, 0.0, 0.0])
+        self.P = self._p0.copy()
+        self._radar_started = False
+        self._radar_gap_s = 0.0
+        self.invalid_count = 0
+        self.n_updates = 0
+        self.radar_updates = 0
+
+    @property
+    def vs_mps(self) -> float:
+        return float(self.x[1])
+
+    @property
+    def vs_drift_mps(self) -> float:
+        return float(self.x[3])
+
+    @property
+    def radar_offset_m(self) -> float:
+        return float(self.x[5]) if self._radar_started else math.nan
+
+    def radar_variance(self, height_m: float) -> float:
+        """The radar's measurement variance per law step at ``height_m`` [m²]."""
+        return (self._r_n0 + self._r_p2 * height_m * height_m) * self._r_hold
+
+    def _scalar_update(self, i: int, z: float, r: float, j: int = -1) -> None:
+        """Measurement z = x[i] (+ x[j]) + v, var(v) = r."""
+        P, x = self.P, self.x
+        if j < 0:
+            pc = P[:, i].copy()
+            s = pc[i] + r
+            e = z - x[i]
+        else:
+            pc = P[:, i] + P[:, j]
+            s = pc[i] + pc[j] + r
+            e = z - x[i] - x[j]
+        k = pc / s
+        x += k * e
+        P -= np.outer(k, pc)
+
+    def update(self, a_up_mps2: float, vs_mps: float, h_baro_m: float, h_radar_m: float = math.nan,
+               ground_speed_mps: float = math.nan) -> float:
+        """One law step; returns ḣ̂ [m/s]."""
+        x = self.x
+        if x[1] != x[1] or x[0] != x[0]:  # not started: start on the first finite pair
+            if math.isfinite(vs_mps) and math.isfinite(h_baro_m):
+                self.reset(vs_mps, h_baro_m)
+            return float(self.x[1])
+        if math.isfinite(a_up_mps2):
+            u = a_up_mps2
+        else:  # predict without acceleration: ḣ̂ held (as BaroInertialFilter)
+            u = float(x[2] + x[7])
+            self.invalid_count += 1
+        self.x = x = self._A @ x + self._B * u
+        q = self._q_base
+        vg = ground_speed_mps if math.isfinite(ground_speed_mps) and ground_speed_mps > 0.0 else 0.0
+        if vg > 0.0:
+            q = q + self._q_o * (self.terrain_var_per_m * vg * self.dt_s)
+        self.P = self._A @ self.P @ self._At + q
+        ok_v, ok_h = math.isfinite(vs_mps), math.isfinite(h_baro_m)
+        ok_r = math.isfinite(h_radar_m) and h_radar_m <= self.radar_max_height_m
+        if not ok_v:
+            self.invalid_count += 1
+        if not ok_h:
+            self.invalid_count += 1
+        if ok_v:
+            self._scalar_update(1, vs_mps, self._vs_var, 3)
+        if ok_h:
+            self._scalar_update(4, h_baro_m, self._baro_var)
+        if ok_r:
+            if not self._radar_started or self._radar_gap_s > self.RADAR_RESTART_S:
+                self._start_radar(h_radar_m)
+            else:
+                self._scalar_update(6, h_radar_m, self.radar_variance(max(float(self.x[6]), 0.0)))
+            self._radar_gap_s = 0.0
+            self.radar_updates += 1
+        else:
+            self._radar_gap_s += self.dt_s
+        self.P = 0.5 * (self.P + self.P.T)
+        self.n_updates += 1
+        return float(self.x[1])
+
+    def _start_radar(self, z: float) -> None:
+        """The offset from this radar sample: ô = ĥ − z, r̂_L = z (the radar's lag taken as
+        settled), with the covariance that implies (var(ô) = P_hh + r, cov(ô, r̂_L) = −r)."""
+        r = self.radar_variance(max(z, 0.0))
+        x, P = self.x, self.P
+        x[5], x[6] = x[0] - z, z
+        P[5, :] = P[0, :]
+        P[:, 5] = P[:, 0]
+        P[5, 5] = P[0, 0] + r
+        P[6, :] = 0.0
+        P[:, 6] = 0.0
+        P[6, 6] = r
+        P[5, 6] = P[6, 5] = -r
+        self._radar_started = True
+
+
 def ground_alpha_from(theta_rad: float, phi_rad: float, psi_rad: float, track_rad: float,
                       ground_speed_mps: float, vertical_speed_mps: float) -> float:
     """:func:`dlc.laws.base.ground_alpha_rad` from its six inputs (the law's filtered θ
@@ -659,13 +852,14 @@ class InertialEstimator:
 
     def __init__(self, dt_s: float, theta_var: float, q_var: float, vs_var: float, nz_var: float,
                  accel_model_sd_mps2: float = 0.05, gyro_bias_walk: float = 1e-5, accel_bias_walk: float = 1e-3,
-                 vertical: BaroInertialFilter | None = None):
+                 vertical: BaroInertialFilter | RadarBaroInertialFilter | None = None):
         self.dt_s = float(dt_s)
         th_args = (float(dt_s), float(q_var), float(gyro_bias_walk ** 2 * dt_s), float(theta_var))
         vs_args = (float(dt_s), float(nz_var * G0_MPS2 * G0_MPS2 + accel_model_sd_mps2 ** 2), float(accel_bias_walk ** 2 * dt_s),
                    float(vs_var))
         self.theta = RateAidedFilter(*th_args)
         self.vertical = vertical
+        self._radar = isinstance(vertical, RadarBaroInertialFilter)
         #: the two-state vertical filter (None with a baro-inertial ``vertical`` channel, which replaces it)
         self.vs = RateAidedFilter(*vs_args) if vertical is None else None
         #: stationary error variances of θ̂ [rad²] and ḣ̂ [(m/s)²] (for a Kalman filter downstream)
@@ -708,7 +902,11 @@ class InertialEstimator:
                         h_in = math.nan
                     if "nz_g" in invalid:
                         a_up = math.nan
-                vs = self.vertical.update(a_up, vs_in, h_in)
+                if self._radar:
+                    r_in = math.nan if "altitude_agl_m" in invalid else meas.altitude_agl_m
+                    vs = self.vertical.update(a_up, vs_in, h_in, r_in, meas.ground_speed_mps)
+                else:
+                    vs = self.vertical.update(a_up, vs_in, h_in)
         else:
             vs = self.vs.y if self.vertical is None else self.vertical.vs_mps
         gs = meas.ground_speed_mps
