@@ -401,8 +401,36 @@ def test_radar_channel_falls_back_when_the_radar_fails_and_restarts_its_offset()
         if k == 5999:
             off_before = f.radar_offset_m
     e = np.array(out) - v
-    assert np.all(np.isfinite(out)) and np.all(np.isfinite(f.P))
+    assert np.all(np.isfinite(out)) and np.all(np.isfinite(f.x))
     assert f.radar_updates == len(t) - 2400
     assert np.max(np.abs(e[3600:6000])) < 0.2
     assert f.radar_offset_m == pytest.approx(off_before - 5.0, abs=1.0)
     assert np.max(np.abs(e[6000:])) < 0.2
+
+
+def test_the_laws_vertical_channel_uses_the_radar_only_while_it_is_valid():
+    """`inertial_estimator` (the laws' front end) flies the radar channel with the set's radar: a
+    reading the guard held (NaN from the unit) or above the set's valid height is not used, and
+    the ḣ̂ stays on the baro-inertial estimate."""
+    from dlc.laws.dlc_front import inertial_estimator
+    from dlc.laws.estimation import RadarBaroInertialFilter
+    from dlc.sensors import sensor_config
+
+    cfg = sensor_config("degraded")  # radar valid below 750 m
+    est = inertial_estimator(cfg, DT)
+    assert isinstance(est.vertical, RadarBaroInertialFilter)
+    assert est.vertical.radar_max_height_m == cfg.radar_altimeter.max_height_m
+    m = meas(nz_g=math.cos(0.05))  # level acceleration: the steady descent
+    est.reset(m)
+    for k in range(1, 121):
+        h = 500.0 - 3.5 * k * DT
+        est.update(meas(t_s=k * DT, altitude_m=h, altitude_agl_m=h - 200.0, nz_g=math.cos(0.05)))
+    n = est.vertical.radar_updates
+    assert n == 120
+    for k in range(121, 241):
+        h = 500.0 - 3.5 * k * DT
+        est.update(meas(t_s=k * DT, altitude_m=h, altitude_agl_m=h - 200.0, nz_g=math.cos(0.05)),
+                   invalid=("altitude_agl_m",))
+        est.update(meas(t_s=k * DT, altitude_m=h, altitude_agl_m=800.0, nz_g=math.cos(0.05)))
+    assert est.vertical.radar_updates == n
+    assert est.vs_mps == pytest.approx(-3.5, abs=0.05)

@@ -18,8 +18,9 @@ Sensed signals (a sensor set with errors, ``sensors`` not exact):
   filtered γ, θ, α, q (never from one raw sample);
 * :meth:`DLCFrontEnd.signals` gives the law θ̂, γ̂ and α̂ over the ground from the
   rate-aided :class:`~dlc.laws.estimation.InertialEstimator` (gains from the set's
-  noise, ``control.dlqe``; ḣ̂ from its baro-inertial vertical channel, which also runs
-  before engage, so that γ₀ is taken without the INS vertical-speed drift) and the wind's α from a
+  noise, ``control.dlqe``; ḣ̂ from its vertical channel — baro-inertial, with the radar altimeter
+  near the ground —, which also runs before engage, so that γ₀ is taken without the INS
+  vertical-speed drift) and the wind's α from a
   :class:`~dlc.laws.estimation.WindAlphaEstimator` (vane α at the c.g. minus the
   inertial α, the vane's extra lag matched, complementary-filtered).
 
@@ -63,6 +64,8 @@ ACCEL_ERROR_TIME_S = 2.0
 #: the terrain under the approach as the radar offset's process: a random walk along the track,
 #: variance per metre flown [m²/m] (docs/sensors.md)
 TERRAIN_VAR_PER_M = 1e-3
+#: correlation time of the vertical acceleration's constant offset (the n_z bias: sd from the set) [s]
+ACCEL_OFFSET_TIME_S = 600.0
 #: a vane whose output has not changed for this long is taken as failed (stuck) [s]:
 #: with noise on every sample a working vane never repeats its reading for 30 samples
 VANE_STUCK_S = 0.5
@@ -80,9 +83,11 @@ def check_sensor_config(value, name: str = "sensors") -> None:
 
 def inertial_estimator(sensors, dt_s: float, radar: bool = True) -> InertialEstimator:
     """The :class:`InertialEstimator` of the law-side estimation for the sensor set ``sensors``
-    at the law step ``dt_s``: θ̂ rate-aided on the gyros, ḣ̂ from the baro-inertial vertical
-    channel (:class:`BaroInertialFilter`: n_z, INS vertical speed with its Gauss-Markov drift,
-    barometric altitude with its lag), every variance from :func:`dlc.sensors.channel_specs`.
+    at the law step ``dt_s``: θ̂ rate-aided on the gyros, ḣ̂ from the vertical channel
+    (``radar``: :class:`RadarBaroInertialFilter`, n_z with its constant offset, INS vertical speed
+    with its Gauss-Markov drift, barometric altitude with its lag and the radar altimeter with its
+    terrain offset, height-dependent noise and valid height; else :class:`BaroInertialFilter`,
+    without the radar and the offset), every variance from :func:`dlc.sensors.channel_specs`.
     A unit sampled slower than the law is seen ``1/(rate·dt)`` times per sample: its
     per-sample variance is scaled by that count (the same information per second)."""
     from dlc.sensors import channel_specs
@@ -101,7 +106,8 @@ def inertial_estimator(sensors, dt_s: float, radar: bool = True) -> InertialEsti
         ra, rc = sensors.radar_altimeter, sp["altitude_agl_m"]
         vertical = RadarBaroInertialFilter(*args, max(rc.white_variance, 1e-6), ra.noise_percent / 100.0,
                                            max(1.0, 1.0 / (rc.rate_hz * dt_s)), rc.lag_s, ra.max_height_m,
-                                           TERRAIN_VAR_PER_M, max(sp["nz_g"].bias_sd, 1e-6) * G0_MPS2)
+                                           TERRAIN_VAR_PER_M, max(sp["nz_g"].bias_sd * G0_MPS2, 1e-6),
+                                           ACCEL_OFFSET_TIME_S)
     else:
         vertical = BaroInertialFilter(*args)
     w = {k: max(v.white_variance, 1e-14) for k, v in sp.items()}

@@ -16,7 +16,10 @@ no JSBSim: scalar updates at the law's rate, filters designed with ``scipy.signa
 * :func:`vane_alpha_at_cg` — removes the vane's lever-arm term q·l/V.
 * :class:`RateAidedFilter`, :class:`InertialEstimator` — rate-aided θ̂ and ḣ̂, and
   :class:`BaroInertialFilter` (:func:`baro_inertial_design`) — the baro-inertial vertical
-  channel: the INS vertical-speed drift estimated from the barometric altitude.
+  channel: the INS vertical-speed drift estimated from the barometric altitude;
+  :class:`RadarBaroInertialFilter` (:func:`radar_baro_inertial_gain`) — the same with the radar
+  altimeter as a second height (terrain offset state, height-dependent noise, valid height) and
+  the accelerometer's constant offset, the channel the laws fly.
 
 Filter design
 -------------
@@ -611,43 +614,111 @@ class BaroInertialFilter:
         return x[1]
 
 
-#: state of :class:`RadarBaroInertialFilter`: the baro-inertial states, the radar offset and the lagged radar height
+#: radar heights at which the vertical channel's gains are designed [m]: h_k = 2 (2^k − 1), k = 0 … 11
+RADAR_HEIGHT_GRID_M = tuple(2.0 * (2.0 ** k - 1.0) for k in range(12))
+#: ground speeds at which the terrain walk's variance is designed [m/s] (steps of 10 m/s)
+TERRAIN_SPEED_STEP_MPS = 10.0
+
+
+@lru_cache(maxsize=1024)
+def radar_baro_inertial_gain(base: tuple, radar: tuple, rows: tuple[int, ...], height_m: float,
+                             ground_speed_mps: float) -> tuple[tuple[float, ...], ...]:
+    """Stationary Kalman gain (8 × len(rows), as nested tuples) of :class:`RadarBaroInertialFilter`'s
+    model for the measurements ``rows`` (0 INS vertical speed, 1 barometric altitude, 2 radar height)
+    with the radar's variance at ``height_m`` and the terrain walk at ``ground_speed_mps``.
+
+    ``base`` = the arguments of :func:`baro_inertial_design`; ``radar`` = (noise variance at h = 0,
+    noise fraction of h, hold count, lag [s], terrain variance per metre [m²/m], accelerometer-offset
+    sd [m/s²], its time constant [s]). States a measurement set cannot see and that are not stable are
+    left out of the design (not corrected): without the barometer the offset o (held), without a
+    radar o and r_L, with the INS alone also h and h_L (as :func:`baro_inertial_design`'s ``M_ins``)."""
+    import control
+
+    d = baro_inertial_design(*base)
+    dt = base[0]
+    n0, frac, hold, lag_s, q_t, beta_sd, beta_t = radar
+    a_r = 1.0 if lag_s == 0.0 else _Lag(float(lag_s), dt).a
+    h2 = 0.5 * dt * dt
+    A = np.zeros((8, 8))
+    A[:5, :5] = d["A"]
+    A[5, 5] = 1.0
+    A[6] = a_r * np.array([1.0, dt, -h2, 0.0, 0.0, -1.0, 0.0, -h2])
+    A[6, 6] += 1.0 - a_r
+    A[:5, 7] = d["A"][:, 2]  # the constant offset β of u enters as b does
+    phi_beta = math.exp(-dt / beta_t)
+    A[2, 7], A[7, 7] = 0.0, phi_beta
+    Bu = np.zeros(8)
+    Bu[:5] = d["B"]
+    Bu[6] = a_r * h2
+    e = np.eye(8)
+    g_o = e[5] - a_r * e[6]
+    G = np.column_stack([Bu, e[2], e[3], g_o, e[7]])
+    accel_var, accel_error_sd, vs_drift_sd = base[1], base[2], base[5]
+    Qn = np.diag([accel_var, accel_error_sd ** 2 * (1.0 - d["phi_b"] ** 2), vs_drift_sd ** 2 * (1.0 - d["phi_d"] ** 2),
+                  q_t * ground_speed_mps * dt, beta_sd ** 2 * (1.0 - phi_beta ** 2)])
+    C = np.zeros((3, 8))
+    C[0, 1] = C[0, 3] = 1.0
+    C[1, 4] = 1.0
+    C[2, 6] = 1.0
+    R = np.diag([base[4], base[7], (n0 + frac * frac * height_m * height_m) * hold])
+    rows = tuple(rows)
+    if 2 in rows:
+        states = list(range(8)) if 1 in rows else [0, 1, 2, 3, 4, 6, 7]
+    else:
+        states = [0, 1, 2, 3, 4, 7] if 1 in rows else [1, 2, 3, 7]
+    As, Gs, Cs, Rs = A[np.ix_(states, states)], G[states], C[np.ix_(rows, states)], R[np.ix_(rows, rows)]
+    _L, P, _E = control.dlqe(As, Gs, Cs, Qn, Rs)
+    P = np.asarray(P, dtype=float)
+    Ms = P @ Cs.T @ np.linalg.inv(Cs @ P @ Cs.T + Rs)
+    M = np.zeros((8, len(rows)))
+    M[states] = Ms
+    return tuple(tuple(float(v) for v in row) for row in M), tuple(tuple(float(v) for v in row) for row in A), \
+        tuple(float(v) for v in Bu), float(((np.eye(len(states)) - Ms @ Cs) @ P)[states.index(1), states.index(1)])
+
+
+#: the measurement rows valid, by ok_ins + 2 ok_baro + 4 ok_radar
+_ROWS = tuple(tuple(j for j in range(3) if (i >> j) & 1) for i in range(8))
+
+#: state of :class:`RadarBaroInertialFilter`: the baro-inertial states, the radar offset, the lagged
+#: radar height and the acceleration's constant offset
 RADAR_BARO_INERTIAL_STATES = BARO_INERTIAL_STATES + ("radar_offset_m", "radar_lagged_m", "accel_offset_mps2")
 
 
 class RadarBaroInertialFilter:
     """The baro-inertial vertical channel (:class:`BaroInertialFilter`) with the radar
-    altimeter as a second height measurement near the ground: a time-varying Kalman filter.
+    altimeter as a second height measurement near the ground and a constant offset of the
+    vertical acceleration (the accelerometer's bias).
 
-    Two states are added to [h, ḣ, b, d, h_L] (:func:`baro_inertial_design`, whose model and
+    Three states are added to [h, ḣ, b, d, h_L] (:func:`baro_inertial_design`, whose model and
     variances it keeps):
 
-        o⁺   = o + w_o,  var(w_o) = q_t V_g Δt      (offset between the barometric height h
-                                                   and the radar's height above the terrain:
-                                                   the terrain's elevation, the baro bias and
-                                                   the radar's bias; the terrain a random walk
-                                                   along the track, q_t [m²/m])
+        o⁺   = o + w_o,  var(w_o) = q_t V_g Δt      (offset between the barometric height h and
+                                                   the radar's height above the terrain: the
+                                                   terrain's elevation, the baro bias and the
+                                                   radar's bias; the terrain a random walk along
+                                                   the track, q_t [m²/m])
         r_L⁺ = r_L + a_r (h⁺ − o⁺ − r_L)            (the radar's lag, as in dlc.sensors)
+        β⁺   = φ_β β + w_β                         (u's constant part, Gauss-Markov with the n_z
+                                                   bias sd and a long time constant; enters h and ḣ
+                                                   as b does)
 
-    measured z₃ = r_L + v₃ (the radar height), var(v₃) = (n₀² + (p·r_L)² + q²/12) × the law
-    steps a sample is held, the radar's noise at the predicted height. The radar is used only
-    while its reading is finite and below ``radar_max_height_m``; without it the filter is
-    the baro-inertial channel (its covariance propagates, the offset's grows by the terrain
-    walk). On the first radar sample (and after a gap of ``RADAR_RESTART_S``) the offset starts
-    at ĥ − z₃ with the covariance that implies. The covariance is propagated every step
-    (P ← A P Aᵀ + G Q Gᵀ) and the valid measurements are applied one at a time (diagonal R),
-    starting from the stationary covariance of the baro-inertial channel: with the radar
-    invalid throughout it is that channel.
+    measured z₃ = r_L + v₃ (the radar height), var(v₃) = (n₀² + (p·h)² + q²/12) × the law steps a
+    sample is held, the radar's noise at the height. The gains are stationary Kalman gains
+    (:func:`radar_baro_inertial_gain`, ``control.dlqe``) scheduled on the predicted radar height
+    (:data:`RADAR_HEIGHT_GRID_M`, nearest in log(1 + h/2)), the ground speed (steps of
+    :data:`TERRAIN_SPEED_STEP_MPS`) and the measurements valid this step. The radar is used only
+    while its reading is finite and below ``radar_max_height_m``; on its first sample (and after
+    a gap of :attr:`RADAR_RESTART_S`) the offset starts at ĥ − z₃.
 
     Use: ``reset(vs, h_baro)``, then ``update(a_up, vs, h_baro, h_radar, ground_speed) -> ḣ̂``
-    once per law step (NaN: that measurement left out, counted in :attr:`invalid_count`; a
-    radar above its valid height is not counted).
+    once per law step (a NaN INS ḣ, baro or n_z: left out and counted in :attr:`invalid_count`;
+    a radar above its valid height is not counted).
 
     Attributes
     ----------
-    x : the state (:data:`RADAR_BARO_INERTIAL_STATES`); P : its covariance (7×7)
+    x : the state (:data:`RADAR_BARO_INERTIAL_STATES`)
     vs_mps, vs_drift_mps, radar_offset_m : ḣ̂, d̂, ô
-    vs_error_var : the baro-inertial channel's stationary variance of ḣ̂ [(m/s)²] (no radar)
+    vs_error_var : stationary a-posteriori variance of ḣ̂ without the radar [(m/s)²]
     radar_updates : law steps with a radar update since :meth:`reset`
     design : the baro-inertial design (:func:`baro_inertial_design`)
     """
@@ -658,57 +729,36 @@ class RadarBaroInertialFilter:
     def __init__(self, dt_s: float, accel_var: float, accel_error_sd: float, accel_error_time_s: float, vs_var: float,
                  vs_drift_sd: float, vs_drift_time_s: float, baro_var: float, baro_lag_s: float,
                  radar_noise_var: float, radar_noise_frac: float, radar_hold: float, radar_lag_s: float,
-                 radar_max_height_m: float, terrain_var_per_m: float, accel_offset_sd: float = 0.0):
+                 radar_max_height_m: float, terrain_var_per_m: float, accel_offset_sd: float = 1e-6,
+                 accel_offset_time_s: float = 600.0):
         for name, v in (("radar_noise_var", radar_noise_var), ("radar_hold", radar_hold),
-                        ("radar_max_height_m", radar_max_height_m), ("terrain_var_per_m", terrain_var_per_m)):
+                        ("radar_max_height_m", radar_max_height_m), ("terrain_var_per_m", terrain_var_per_m),
+                        ("accel_offset_sd", accel_offset_sd), ("accel_offset_time_s", accel_offset_time_s)):
             if not (isinstance(v, (int, float)) and math.isfinite(v) and v > 0.0):
                 raise ValueError(f"{name} must be a positive finite number, got {v!r}")
         for name, v in (("radar_noise_frac", radar_noise_frac), ("radar_lag_s", radar_lag_s)):
             if not (isinstance(v, (int, float)) and math.isfinite(v) and v >= 0.0):
                 raise ValueError(f"{name} must be a finite number >= 0, got {v!r}")
-        self.dt_s = dt = float(dt_s)
-        d = baro_inertial_design(dt, float(accel_var), float(accel_error_sd), float(accel_error_time_s),
-                                 float(vs_var), float(vs_drift_sd), float(vs_drift_time_s), float(baro_var),
-                                 float(baro_lag_s))
-        self.design = d
-        a_r = 1.0 if radar_lag_s == 0.0 else _Lag(float(radar_lag_s), dt).a
-        h2 = 0.5 * dt * dt
-        A = np.zeros((8, 8))
-        A[:5, :5] = d["A"]
-        A[5, 5] = 1.0
-        A[6] = a_r * np.array([1.0, dt, -h2, 0.0, 0.0, -1.0, 0.0, -h2])
-        A[6, 6] += 1.0 - a_r
-        A[:5, 7] = d["A"][:, 2]  # the constant offset β of u enters as b does
-        A[2, 7] = 0.0
-        A[7, 7] = 1.0
-        B = np.zeros(8)
-        B[:5] = d["B"]
-        B[6] = a_r * h2
-        phi_b, phi_d = d["phi_b"], d["phi_d"]
-        # process noise: w_a through B, w_b on b, w_d on d (baro_inertial_design's Qn), w_o on o
-        self._q_base = (np.outer(B, B) * float(accel_var))
-        self._q_base[2, 2] += accel_error_sd ** 2 * (1.0 - phi_b * phi_b)
-        self._q_base[3, 3] += vs_drift_sd ** 2 * (1.0 - phi_d * phi_d)
-        g_o = np.zeros(8)
-        g_o[5], g_o[6] = 1.0, -a_r
-        self._q_o = np.outer(g_o, g_o)
-        self._A, self._At, self._B = A, A.T.copy(), B
-        self._a, self._a_r, self._phi_b, self._phi_d = d["a"], a_r, phi_b, phi_d
-        self._p0 = np.zeros((8, 8))
-        self._p0[:5, :5] = d["P"]
-        self._p0[7, 7] = float(accel_offset_sd) ** 2
-        self._vs_var, self._baro_var = float(vs_var), float(baro_var)
-        self._r_n0, self._r_p2, self._r_hold = float(radar_noise_var), float(radar_noise_frac) ** 2, float(radar_hold)
+        self.dt_s = float(dt_s)
+        self._base = (float(dt_s), float(accel_var), float(accel_error_sd), float(accel_error_time_s), float(vs_var),
+                      float(vs_drift_sd), float(vs_drift_time_s), float(baro_var), float(baro_lag_s))
+        self.design = baro_inertial_design(*self._base)
+        self._radar = (float(radar_noise_var), float(radar_noise_frac), float(radar_hold), float(radar_lag_s),
+                       float(terrain_var_per_m), float(accel_offset_sd), float(accel_offset_time_s))
         self.radar_max_height_m = float(radar_max_height_m)
-        self.terrain_var_per_m = float(terrain_var_per_m)
-        self.vs_error_var = float(d["P"][1, 1])
+        _m, _A, _B, var = radar_baro_inertial_gain(self._base, self._radar, (0, 1), 0.0, 80.0)
+        d = self.design
+        self._phi_b, self._phi_d, self._a = d["phi_b"], d["phi_d"], d["a"]
+        self._a_r = 1.0 if radar_lag_s == 0.0 else _Lag(float(radar_lag_s), self.dt_s).a
+        self._phi_beta = math.exp(-self.dt_s / float(accel_offset_time_s))
+        self._gains: dict = {}
+        self.vs_error_var = var
         self.reset(math.nan, math.nan)
 
     def reset(self, vs_mps: float, h_baro_m: float) -> None:
-        """Start at ḣ̂ = ``vs_mps``, ĥ = ĥ_L = ``h_baro_m`` with the channel's stationary
-        covariance; the radar offset unknown until the first radar sample."""
-        self.x = np.array([float(h_baro_m), float(vs_mps), 0.0, 0.0, float(h_baro_m), 0.0, 0.0, 0.0])
-        self.P = self._p0.copy()
+        """Start at ḣ̂ = ``vs_mps``, ĥ = ĥ_L = ``h_baro_m``; the radar offset unknown until the
+        first radar sample."""
+        self.x = [float(h_baro_m), float(vs_mps), 0.0, 0.0, float(h_baro_m), 0.0, 0.0, 0.0]
         self._radar_started = False
         self._radar_gap_s = 0.0
         self.invalid_count = 0
@@ -717,34 +767,28 @@ class RadarBaroInertialFilter:
 
     @property
     def vs_mps(self) -> float:
-        return float(self.x[1])
+        return self.x[1]
 
     @property
     def vs_drift_mps(self) -> float:
-        return float(self.x[3])
+        return self.x[3]
 
     @property
     def radar_offset_m(self) -> float:
-        return float(self.x[5]) if self._radar_started else math.nan
+        return self.x[5] if self._radar_started else math.nan
 
-    def radar_variance(self, height_m: float) -> float:
-        """The radar's measurement variance per law step at ``height_m`` [m²]."""
-        return (self._r_n0 + self._r_p2 * height_m * height_m) * self._r_hold
-
-    def _scalar_update(self, i: int, z: float, r: float, j: int = -1) -> None:
-        """Measurement z = x[i] (+ x[j]) + v, var(v) = r."""
-        P, x = self.P, self.x
-        if j < 0:
-            pc = P[:, i].copy()
-            s = pc[i] + r
-            e = z - x[i]
-        else:
-            pc = P[:, i] + P[:, j]
-            s = pc[i] + pc[j] + r
-            e = z - x[i] - x[j]
-        k = pc / s
-        x += k * e
-        P -= np.outer(k, pc)
+    def gain(self, rows: tuple[int, ...], height_m: float, ground_speed_mps: float):
+        """The scheduled stationary gain (:func:`radar_baro_inertial_gain`) for these measurements."""
+        k = min(len(RADAR_HEIGHT_GRID_M) - 1, max(0, round(math.log2(1.0 + max(height_m, 0.0) / 2.0)))) if 2 in rows else 0
+        vg = max(1.0, round(ground_speed_mps / TERRAIN_SPEED_STEP_MPS)) * TERRAIN_SPEED_STEP_MPS \
+            if math.isfinite(ground_speed_mps) and 2 in rows else 80.0
+        key = (rows, k, vg)
+        m = self._gains.get(key)
+        if m is None:  # as 8 rows of (INS, baro, radar) gains, 0 for a measurement not in ``rows``
+            g = radar_baro_inertial_gain(self._base, self._radar, rows, RADAR_HEIGHT_GRID_M[k], vg)[0]
+            m = tuple(tuple(row[rows.index(j)] if j in rows else 0.0 for j in range(3)) for row in g)
+            self._gains[key] = m
+        return m
 
     def update(self, a_up_mps2: float, vs_mps: float, h_baro_m: float, h_radar_m: float = math.nan,
                ground_speed_mps: float = math.nan) -> float:
@@ -753,55 +797,42 @@ class RadarBaroInertialFilter:
         if x[1] != x[1] or x[0] != x[0]:  # not started: start on the first finite pair
             if math.isfinite(vs_mps) and math.isfinite(h_baro_m):
                 self.reset(vs_mps, h_baro_m)
-            return float(self.x[1])
+            return self.x[1]
         if math.isfinite(a_up_mps2):
             u = a_up_mps2
         else:  # predict without acceleration: ḣ̂ held (as BaroInertialFilter)
-            u = float(x[2] + x[7])
+            u = x[2] + x[7]
             self.invalid_count += 1
-        self.x = x = self._A @ x + self._B * u
-        q = self._q_base
-        vg = ground_speed_mps if math.isfinite(ground_speed_mps) and ground_speed_mps > 0.0 else 0.0
-        if vg > 0.0:
-            q = q + self._q_o * (self.terrain_var_per_m * vg * self.dt_s)
-        self.P = self._A @ self.P @ self._At + q
+        h, v, b, d, hl, o, rl, beta = x
+        dt = self.dt_s
+        acc = u - b - beta
+        h = h + dt * v + 0.5 * dt * dt * acc
+        x = [h, v + dt * acc, self._phi_b * b, self._phi_d * d, hl + self._a * (h - hl), o,
+             rl + self._a_r * (h - o - rl), self._phi_beta * beta]
         ok_v, ok_h = math.isfinite(vs_mps), math.isfinite(h_baro_m)
         ok_r = math.isfinite(h_radar_m) and h_radar_m <= self.radar_max_height_m
         if not ok_v:
             self.invalid_count += 1
         if not ok_h:
             self.invalid_count += 1
-        if ok_v:
-            self._scalar_update(1, vs_mps, self._vs_var, 3)
-        if ok_h:
-            self._scalar_update(4, h_baro_m, self._baro_var)
         if ok_r:
             if not self._radar_started or self._radar_gap_s > self.RADAR_RESTART_S:
-                self._start_radar(h_radar_m)
-            else:
-                self._scalar_update(6, h_radar_m, self.radar_variance(max(float(self.x[6]), 0.0)))
+                x[5], x[6] = x[0] - h_radar_m, h_radar_m  # the offset from this sample (the radar's lag settled)
+                self._radar_started = True
             self._radar_gap_s = 0.0
             self.radar_updates += 1
         else:
             self._radar_gap_s += self.dt_s
-        self.P = 0.5 * (self.P + self.P.T)
+        rows = _ROWS[ok_v + 2 * ok_h + 4 * ok_r]
+        if rows:
+            e0 = vs_mps - x[1] - x[3] if ok_v else 0.0
+            e1 = h_baro_m - x[4] if ok_h else 0.0
+            e2 = h_radar_m - x[6] if ok_r else 0.0
+            M = self.gain(rows, x[6] if ok_r else 0.0, ground_speed_mps)
+            x = [xi + m0 * e0 + m1 * e1 + m2 * e2 for xi, (m0, m1, m2) in zip(x, M)]
+        self.x = x
         self.n_updates += 1
-        return float(self.x[1])
-
-    def _start_radar(self, z: float) -> None:
-        """The offset from this radar sample: ô = ĥ − z, r̂_L = z (the radar's lag taken as
-        settled), with the covariance that implies (var(ô) = P_hh + r, cov(ô, r̂_L) = −r)."""
-        r = self.radar_variance(max(z, 0.0))
-        x, P = self.x, self.P
-        x[5], x[6] = x[0] - z, z
-        P[5, :] = P[0, :]
-        P[:, 5] = P[:, 0]
-        P[5, 5] = P[0, 0] + r
-        P[6, :] = 0.0
-        P[:, 6] = 0.0
-        P[6, 6] = r
-        P[5, 6] = P[6, 5] = -r
-        self._radar_started = True
+        return x[1]
 
 
 def ground_alpha_from(theta_rad: float, phi_rad: float, psi_rad: float, track_rad: float,
