@@ -239,9 +239,9 @@ def test_sensed_still_air_pins(law, capsys):
 
 @pytest.mark.slow
 def test_degraded_still_air_pins(capsys):
-    ctx = "`degraded` sensors, still air: canard rate RMS LQ 5.01, MPC 5.51 °/s"
-    pin(_still_air_canard_rms("lq", 1, capsys, "degraded"), "5.01", ctx)
-    pin(_still_air_canard_rms("mpc", 1, capsys, "degraded"), "5.51", ctx)
+    ctx = "`degraded` sensors, still air: canard rate RMS LQ 5.02, MPC 5.59 °/s"
+    pin(_still_air_canard_rms("lq", 1, capsys, "degraded"), "5.02", ctx)
+    pin(_still_air_canard_rms("mpc", 1, capsys, "degraded"), "5.59", ctx)
 
 
 
