@@ -434,3 +434,31 @@ def test_the_laws_vertical_channel_uses_the_radar_only_while_it_is_valid():
         est.update(meas(t_s=k * DT, altitude_m=h, altitude_agl_m=800.0, nz_g=math.cos(0.05)))
     assert est.vertical.radar_updates == n
     assert est.vs_mps == pytest.approx(-3.5, abs=0.05)
+
+
+def test_radar_channel_gains_are_the_kalman_gains_of_the_documented_model():
+    """All three measurements valid: M = P⁻Cᵀ(CP⁻Cᵀ + R)⁻¹, P⁻ recomputed with SciPy's DARE solver
+    from the model written out in the class docstring (8 states, the radar at 20 m, V_g 80 m/s)."""
+    from scipy.linalg import solve_discrete_are
+
+    from dlc.laws.estimation import radar_baro_inertial_gain
+
+    base = tuple(VERT.values())
+    radar = (RADAR["radar_noise_var"], RADAR["radar_noise_frac"], RADAR["radar_hold"], RADAR["radar_lag_s"],
+             RADAR["terrain_var_per_m"], 0.05, 600.0)
+    M, _A, _B, _v = radar_baro_inertial_gain(base, radar, (0, 1, 2), 20.0, 80.0)
+    dt, a, ar = DT, 1 - math.exp(-DT / 0.2), 1 - math.exp(-DT / 0.05)
+    pb, pd, pbeta, h2 = math.exp(-dt / 2.0), math.exp(-dt / 60.0), math.exp(-dt / 600.0), dt * dt / 2
+    A = np.array([[1, dt, -h2, 0, 0, 0, 0, -h2], [0, 1, -dt, 0, 0, 0, 0, -dt], [0, 0, pb, 0, 0, 0, 0, 0],
+                  [0, 0, 0, pd, 0, 0, 0, 0], [a, a * dt, -a * h2, 0, 1 - a, 0, 0, -a * h2], [0, 0, 0, 0, 0, 1, 0, 0],
+                  [ar, ar * dt, -ar * h2, 0, 0, -ar, 1 - ar, -ar * h2], [0, 0, 0, 0, 0, 0, 0, pbeta]])
+    g = np.array([h2, dt, 0, 0, a * h2, 0, ar * h2, 0])
+    go = np.array([0, 0, 0, 0, 0, 1, -ar, 0])
+    Q = (VERT["accel_var"] * np.outer(g, g) + 1e-3 * 80.0 * dt * np.outer(go, go)
+         + np.diag([0, 0, 0.03 ** 2 * (1 - pb * pb), 0.05 ** 2 * (1 - pd * pd), 0, 0, 0, 0.05 ** 2 * (1 - pbeta ** 2)]))
+    C = np.zeros((3, 8))
+    C[0, 1] = C[0, 3] = C[1, 4] = C[2, 6] = 1.0
+    R = np.diag([VERT["vs_var"], VERT["baro_var"], (0.3 ** 2 + (0.01 * 20.0) ** 2) * 6.0])
+    P = solve_discrete_are(A.T, C.T, Q, R)
+    ref = P @ C.T @ np.linalg.inv(C @ P @ C.T + R)
+    assert np.allclose(np.array(M), ref, rtol=1e-5, atol=1e-10)

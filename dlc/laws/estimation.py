@@ -622,10 +622,13 @@ TERRAIN_SPEED_STEP_MPS = 10.0
 
 @lru_cache(maxsize=1024)
 def radar_baro_inertial_gain(base: tuple, radar: tuple, rows: tuple[int, ...], height_m: float,
-                             ground_speed_mps: float) -> tuple[tuple[float, ...], ...]:
-    """Stationary Kalman gain (8 × len(rows), as nested tuples) of :class:`RadarBaroInertialFilter`'s
-    model for the measurements ``rows`` (0 INS vertical speed, 1 barometric altitude, 2 radar height)
-    with the radar's variance at ``height_m`` and the terrain walk at ``ground_speed_mps``.
+                             ground_speed_mps: float) -> tuple:
+    """``(M, A, B, vs_var)``: the stationary Kalman gain M (8 × len(rows), nested tuples; the update
+    x̂ ← x̂⁻ + M (z − C x̂⁻), M = P⁻Cᵀ(CP⁻Cᵀ + R)⁻¹ from the a-priori covariance of ``control.dlqe``)
+    of :class:`RadarBaroInertialFilter`'s model (A 8 × 8, input column B) for the measurements
+    ``rows`` (0 INS vertical speed, 1 barometric altitude, 2 radar height) with the radar's variance
+    at ``height_m`` and the terrain walk at ``ground_speed_mps``; ``vs_var`` the a-posteriori
+    variance of ḣ̂.
 
     ``base`` = the arguments of :func:`baro_inertial_design`; ``radar`` = (noise variance at h = 0,
     noise fraction of h, hold count, lag [s], terrain variance per metre [m²/m], accelerometer-offset
