@@ -312,3 +312,153 @@ def test_butterworth2_lowpass_matches_the_analytic_magnitude():
     for bad in ((0.0, dt), (fc, 0.0), (30.0, dt), (math.nan, dt)):
         with pytest.raises(ValueError):
             butterworth2_lowpass(*bad)
+
+
+# -- the radar altimeter in the vertical channel (RadarBaroInertialFilter) ------------------------
+#: the radar of the `typical` set per law step at 120 Hz (0.3 m + 1 % of h, 20 Hz: held 6 steps, 0.05 s lag)
+RADAR = dict(radar_noise_var=0.3 ** 2, radar_noise_frac=0.01, radar_hold=6.0, radar_lag_s=0.05,
+             radar_max_height_m=1500.0, terrain_var_per_m=1e-3)
+
+
+def _radar_lagged(agl, lag_s=0.05):
+    ch = Channel(np.random.SeedSequence(2), 1, lag_coefficient(lag_s, DT))
+    ch.reset(agl[0])
+    return np.array([ch.sense(x) for x in agl])
+
+
+def test_radar_channel_without_a_radar_is_the_baro_inertial_channel():
+    """The radar invalid throughout (NaN, or above its valid height): the time-varying filter,
+    started from the stationary covariance, gives the stationary baro-inertial filter's ḣ̂."""
+    from dlc.laws.estimation import RadarBaroInertialFilter
+
+    t, u, ins, baro, v, _ = _noisy_run(3, 6000)
+    ref = BaroInertialFilter(*VERT.values())
+    ref.reset(ins[0], baro[0])
+    a = np.array([ref.update(u[k], ins[k], baro[k]) for k in range(1, len(t))])
+    for radar in (math.nan, 2000.0):  # no reading; a reading above max_height_m
+        f = RadarBaroInertialFilter(*VERT.values(), **RADAR)
+        f.reset(ins[0], baro[0])
+        b = np.array([f.update(u[k], ins[k], baro[k], radar, 80.0) for k in range(1, len(t))])
+        assert np.max(np.abs(a - b)) < 1e-9
+        assert f.radar_updates == 0 and math.isnan(f.radar_offset_m) and f.invalid_count == 0
+
+
+def test_radar_channel_is_complementary_and_finds_the_terrain_offset():
+    """Consistent signals through a manoeuvre with the runway 50 m above sea level, a 3 m baro
+    bias and a 0.4 m radar bias: ḣ̂ is the true vertical speed (no lag) and the offset state
+    settles on baro bias + terrain elevation − radar bias."""
+    from dlc.laws.estimation import RadarBaroInertialFilter
+
+    t, acc, v, h = _vertical_truth(6000)
+    baro = _baro_lagged(h) + 3.0
+    radar = _radar_lagged(h - 50.0) + 0.4
+    f = RadarBaroInertialFilter(*VERT.values(), **RADAR)
+    f.reset(-5.0, 503.0)
+    est = np.array([f.update(acc[k], v[k], baro[k], radar[k], 80.0) for k in range(len(t))])
+    assert np.max(np.abs(est - v)) < 1e-6
+    assert f.radar_offset_m == pytest.approx(3.0 + 50.0 - 0.4, abs=1e-3)
+    assert f.radar_updates == len(t)
+
+
+def test_radar_channel_estimates_a_constant_accelerometer_offset():
+    """Consistent INS ḣ and barometric altitude, the acceleration off by a constant 0.05 m/s² (an
+    n_z bias of 5 mg): the offset state takes it up and ḣ̂ stays on the truth; the stationary
+    baro-inertial filter, whose Gauss-Markov error state (0.03 m/s², 2 s) cannot hold a constant,
+    keeps a steady ḣ̂ error."""
+    from dlc.laws.estimation import RadarBaroInertialFilter
+
+    t, acc, v, h = _vertical_truth(18000)
+    baro = _baro_lagged(h) + 3.0
+    u = acc + 0.05
+    ref = BaroInertialFilter(*VERT.values())
+    f = RadarBaroInertialFilter(*VERT.values(), **RADAR, accel_offset_sd=0.05)
+    ref.reset(-5.0, 503.0)
+    f.reset(-5.0, 503.0)
+    a = np.array([ref.update(u[k], v[k], baro[k]) for k in range(len(t))])
+    b = np.array([f.update(u[k], v[k], baro[k], math.nan, 80.0) for k in range(len(t))])
+    late = slice(12000, None)
+    assert np.min(np.abs(a[late] - v[late])) > 0.005  # the offset biases the baro-inertial ḣ̂
+    assert np.max(np.abs(b[late] - v[late])) < 0.05 * np.min(np.abs(a[late] - v[late]))
+    assert f.x[7] == pytest.approx(0.05, abs=0.002)
+
+
+def test_radar_channel_falls_back_when_the_radar_fails_and_restarts_its_offset():
+    """The radar NaN for 20 s, then back with a 5 m jump (another terrain): every estimate stays
+    finite, ḣ̂ within the baro-inertial error while it is lost, and the offset restarts on
+    the new reading (no 5 m step into ĥ)."""
+    from dlc.laws.estimation import RadarBaroInertialFilter
+
+    t, u, ins, baro, v, _ = _noisy_run(6, 12000)
+    _t, _a, _v, h = _vertical_truth(12000, 6)
+    radar = _radar_lagged(h - 50.0) + 0.3 * np.random.default_rng(7).standard_normal(len(t))
+    radar[6000:] += 5.0
+    f = RadarBaroInertialFilter(*VERT.values(), **RADAR)
+    f.reset(ins[0], baro[0])
+    out = []
+    for k in range(len(t)):
+        r = radar[k] if not 3600 <= k < 6000 else math.nan
+        out.append(f.update(u[k], ins[k], baro[k], r, 80.0))
+        if k == 5999:
+            off_before = f.radar_offset_m
+    e = np.array(out) - v
+    assert np.all(np.isfinite(out)) and np.all(np.isfinite(f.x))
+    assert f.radar_updates == len(t) - 2400
+    assert np.max(np.abs(e[3600:6000])) < 0.2
+    assert f.radar_offset_m == pytest.approx(off_before - 5.0, abs=1.0)
+    assert np.max(np.abs(e[6000:])) < 0.2
+
+
+def test_the_laws_vertical_channel_uses_the_radar_only_while_it_is_valid():
+    """`inertial_estimator` (the laws' front end) flies the radar channel with the set's radar: a
+    reading the guard held (NaN from the unit) or above the set's valid height is not used, and
+    the ḣ̂ stays on the baro-inertial estimate."""
+    from dlc.laws.dlc_front import inertial_estimator
+    from dlc.laws.estimation import RadarBaroInertialFilter
+    from dlc.sensors import sensor_config
+
+    cfg = sensor_config("degraded")  # radar valid below 750 m
+    est = inertial_estimator(cfg, DT)
+    assert isinstance(est.vertical, RadarBaroInertialFilter)
+    assert est.vertical.radar_max_height_m == cfg.radar_altimeter.max_height_m
+    m = meas(nz_g=math.cos(0.05))  # level acceleration: the steady descent
+    est.reset(m)
+    for k in range(1, 121):
+        h = 500.0 - 3.5 * k * DT
+        est.update(meas(t_s=k * DT, altitude_m=h, altitude_agl_m=h - 200.0, nz_g=math.cos(0.05)))
+    n = est.vertical.radar_updates
+    assert n == 120
+    for k in range(121, 241):
+        h = 500.0 - 3.5 * k * DT
+        est.update(meas(t_s=k * DT, altitude_m=h, altitude_agl_m=h - 200.0, nz_g=math.cos(0.05)),
+                   invalid=("altitude_agl_m",))
+        est.update(meas(t_s=k * DT, altitude_m=h, altitude_agl_m=800.0, nz_g=math.cos(0.05)))
+    assert est.vertical.radar_updates == n
+    assert est.vs_mps == pytest.approx(-3.5, abs=0.05)
+
+
+def test_radar_channel_gains_are_the_kalman_gains_of_the_documented_model():
+    """All three measurements valid: M = P⁻Cᵀ(CP⁻Cᵀ + R)⁻¹, P⁻ recomputed with SciPy's DARE solver
+    from the model written out in the class docstring (8 states, the radar at 20 m, V_g 80 m/s)."""
+    from scipy.linalg import solve_discrete_are
+
+    from dlc.laws.estimation import radar_baro_inertial_gain
+
+    base = tuple(VERT.values())
+    radar = (RADAR["radar_noise_var"], RADAR["radar_noise_frac"], RADAR["radar_hold"], RADAR["radar_lag_s"],
+             RADAR["terrain_var_per_m"], 0.05, 600.0)
+    M, _A, _B, _v = radar_baro_inertial_gain(base, radar, (0, 1, 2), 20.0, 80.0)
+    dt, a, ar = DT, 1 - math.exp(-DT / 0.2), 1 - math.exp(-DT / 0.05)
+    pb, pd, pbeta, h2 = math.exp(-dt / 2.0), math.exp(-dt / 60.0), math.exp(-dt / 600.0), dt * dt / 2
+    A = np.array([[1, dt, -h2, 0, 0, 0, 0, -h2], [0, 1, -dt, 0, 0, 0, 0, -dt], [0, 0, pb, 0, 0, 0, 0, 0],
+                  [0, 0, 0, pd, 0, 0, 0, 0], [a, a * dt, -a * h2, 0, 1 - a, 0, 0, -a * h2], [0, 0, 0, 0, 0, 1, 0, 0],
+                  [ar, ar * dt, -ar * h2, 0, 0, -ar, 1 - ar, -ar * h2], [0, 0, 0, 0, 0, 0, 0, pbeta]])
+    g = np.array([h2, dt, 0, 0, a * h2, 0, ar * h2, 0])
+    go = np.array([0, 0, 0, 0, 0, 1, -ar, 0])
+    Q = (VERT["accel_var"] * np.outer(g, g) + 1e-3 * 80.0 * dt * np.outer(go, go)
+         + np.diag([0, 0, 0.03 ** 2 * (1 - pb * pb), 0.05 ** 2 * (1 - pd * pd), 0, 0, 0, 0.05 ** 2 * (1 - pbeta ** 2)]))
+    C = np.zeros((3, 8))
+    C[0, 1] = C[0, 3] = C[1, 4] = C[2, 6] = 1.0
+    R = np.diag([VERT["vs_var"], VERT["baro_var"], (0.3 ** 2 + (0.01 * 20.0) ** 2) * 6.0])
+    P = solve_discrete_are(A.T, C.T, Q, R)
+    ref = P @ C.T @ np.linalg.inv(C @ P @ C.T + R)
+    assert np.allclose(np.array(M), ref, rtol=1e-5, atol=1e-10)

@@ -16,7 +16,10 @@ no JSBSim: scalar updates at the law's rate, filters designed with ``scipy.signa
 * :func:`vane_alpha_at_cg` — removes the vane's lever-arm term q·l/V.
 * :class:`RateAidedFilter`, :class:`InertialEstimator` — rate-aided θ̂ and ḣ̂, and
   :class:`BaroInertialFilter` (:func:`baro_inertial_design`) — the baro-inertial vertical
-  channel: the INS vertical-speed drift estimated from the barometric altitude.
+  channel: the INS vertical-speed drift estimated from the barometric altitude;
+  :class:`RadarBaroInertialFilter` (:func:`radar_baro_inertial_gain`) — the same with the radar
+  altimeter as a second height (terrain offset state, height-dependent noise, valid height) and
+  the accelerometer's constant offset, the channel the laws fly.
 
 Filter design
 -------------
@@ -611,6 +614,230 @@ class BaroInertialFilter:
         return x[1]
 
 
+#: radar heights at which the vertical channel's gains are designed [m]: h_k = 2 (2^k − 1), k = 0 … 11
+RADAR_HEIGHT_GRID_M = tuple(2.0 * (2.0 ** k - 1.0) for k in range(12))
+#: ground speeds at which the terrain walk's variance is designed [m/s] (steps of 10 m/s)
+TERRAIN_SPEED_STEP_MPS = 10.0
+
+
+@lru_cache(maxsize=1024)
+def radar_baro_inertial_gain(base: tuple, radar: tuple, rows: tuple[int, ...], height_m: float,
+                             ground_speed_mps: float) -> tuple:
+    """``(M, A, B, vs_var)``: the stationary Kalman gain M (8 × len(rows), nested tuples; the update
+    x̂ ← x̂⁻ + M (z − C x̂⁻), M = P⁻Cᵀ(CP⁻Cᵀ + R)⁻¹ from the a-priori covariance of ``control.dlqe``)
+    of :class:`RadarBaroInertialFilter`'s model (A 8 × 8, input column B) for the measurements
+    ``rows`` (0 INS vertical speed, 1 barometric altitude, 2 radar height) with the radar's variance
+    at ``height_m`` and the terrain walk at ``ground_speed_mps``; ``vs_var`` the a-posteriori
+    variance of ḣ̂.
+
+    ``base`` = the arguments of :func:`baro_inertial_design`; ``radar`` = (noise variance at h = 0,
+    noise fraction of h, hold count, lag [s], terrain variance per metre [m²/m], accelerometer-offset
+    sd [m/s²], its time constant [s]). States a measurement set cannot see and that are not stable are
+    left out of the design (not corrected): without the barometer the offset o (held), without a
+    radar o and r_L, with the INS alone also h and h_L (as :func:`baro_inertial_design`'s ``M_ins``)."""
+    import control
+
+    d = baro_inertial_design(*base)
+    dt = base[0]
+    n0, frac, hold, lag_s, q_t, beta_sd, beta_t = radar
+    a_r = 1.0 if lag_s == 0.0 else _Lag(float(lag_s), dt).a
+    h2 = 0.5 * dt * dt
+    A = np.zeros((8, 8))
+    A[:5, :5] = d["A"]
+    A[5, 5] = 1.0
+    A[6] = a_r * np.array([1.0, dt, -h2, 0.0, 0.0, -1.0, 0.0, -h2])
+    A[6, 6] += 1.0 - a_r
+    A[:5, 7] = d["A"][:, 2]  # the constant offset β of u enters as b does
+    phi_beta = math.exp(-dt / beta_t)
+    A[2, 7], A[7, 7] = 0.0, phi_beta
+    Bu = np.zeros(8)
+    Bu[:5] = d["B"]
+    Bu[6] = a_r * h2
+    e = np.eye(8)
+    g_o = e[5] - a_r * e[6]
+    G = np.column_stack([Bu, e[2], e[3], g_o, e[7]])
+    accel_var, accel_error_sd, vs_drift_sd = base[1], base[2], base[5]
+    Qn = np.diag([accel_var, accel_error_sd ** 2 * (1.0 - d["phi_b"] ** 2), vs_drift_sd ** 2 * (1.0 - d["phi_d"] ** 2),
+                  q_t * ground_speed_mps * dt, beta_sd ** 2 * (1.0 - phi_beta ** 2)])
+    C = np.zeros((3, 8))
+    C[0, 1] = C[0, 3] = 1.0
+    C[1, 4] = 1.0
+    C[2, 6] = 1.0
+    R = np.diag([base[4], base[7], (n0 + frac * frac * height_m * height_m) * hold])
+    rows = tuple(rows)
+    if 2 in rows:
+        states = list(range(8)) if 1 in rows else [0, 1, 2, 3, 4, 6, 7]
+    else:
+        states = [0, 1, 2, 3, 4, 7] if 1 in rows else [1, 2, 3, 7]
+    As, Gs, Cs, Rs = A[np.ix_(states, states)], G[states], C[np.ix_(rows, states)], R[np.ix_(rows, rows)]
+    _L, P, _E = control.dlqe(As, Gs, Cs, Qn, Rs)
+    P = np.asarray(P, dtype=float)
+    Ms = P @ Cs.T @ np.linalg.inv(Cs @ P @ Cs.T + Rs)
+    M = np.zeros((8, len(rows)))
+    M[states] = Ms
+    return tuple(tuple(float(v) for v in row) for row in M), tuple(tuple(float(v) for v in row) for row in A), \
+        tuple(float(v) for v in Bu), float(((np.eye(len(states)) - Ms @ Cs) @ P)[states.index(1), states.index(1)])
+
+
+#: the measurement rows valid, by ok_ins + 2 ok_baro + 4 ok_radar
+_ROWS = tuple(tuple(j for j in range(3) if (i >> j) & 1) for i in range(8))
+
+#: state of :class:`RadarBaroInertialFilter`: the baro-inertial states, the radar offset, the lagged
+#: radar height and the acceleration's constant offset
+RADAR_BARO_INERTIAL_STATES = BARO_INERTIAL_STATES + ("radar_offset_m", "radar_lagged_m", "accel_offset_mps2")
+
+
+class RadarBaroInertialFilter:
+    """The baro-inertial vertical channel (:class:`BaroInertialFilter`) with the radar
+    altimeter as a second height measurement near the ground and a constant offset of the
+    vertical acceleration (the accelerometer's bias).
+
+    Three states are added to [h, ḣ, b, d, h_L] (:func:`baro_inertial_design`, whose model and
+    variances it keeps):
+
+        o⁺   = o + w_o,  var(w_o) = q_t V_g Δt      (offset between the barometric height h and
+                                                   the radar's height above the terrain: the
+                                                   terrain's elevation, the baro bias and the
+                                                   radar's bias; the terrain a random walk along
+                                                   the track, q_t [m²/m])
+        r_L⁺ = r_L + a_r (h⁺ − o⁺ − r_L)            (the radar's lag, as in dlc.sensors)
+        β⁺   = φ_β β + w_β                         (u's constant part, Gauss-Markov with the n_z
+                                                   bias sd and a long time constant; enters h and ḣ
+                                                   as b does)
+
+    measured z₃ = r_L + v₃ (the radar height), var(v₃) = (n₀² + (p·h)² + q²/12) × the law steps a
+    sample is held, the radar's noise at the height. The gains are stationary Kalman gains
+    (:func:`radar_baro_inertial_gain`, ``control.dlqe``) scheduled on the predicted radar height
+    (:data:`RADAR_HEIGHT_GRID_M`, nearest in log(1 + h/2)), the ground speed (steps of
+    :data:`TERRAIN_SPEED_STEP_MPS`) and the measurements valid this step. The radar is used only
+    while its reading is finite and below ``radar_max_height_m``; on its first sample (and after
+    a gap of :attr:`RADAR_RESTART_S`) the offset starts at ĥ − z₃.
+
+    Use: ``reset(vs, h_baro)``, then ``update(a_up, vs, h_baro, h_radar, ground_speed) -> ḣ̂``
+    once per law step (a NaN INS ḣ, baro or n_z: left out and counted in :attr:`invalid_count`;
+    a radar above its valid height is not counted).
+
+    Attributes
+    ----------
+    x : the state (:data:`RADAR_BARO_INERTIAL_STATES`)
+    vs_mps, vs_drift_mps, radar_offset_m : ḣ̂, d̂, ô
+    vs_error_var : stationary a-posteriori variance of ḣ̂ without the radar [(m/s)²]
+    radar_updates : law steps with a radar update since :meth:`reset`
+    design : the baro-inertial design (:func:`baro_inertial_design`)
+    """
+
+    #: a radar valid again after this gap restarts its offset [s]
+    RADAR_RESTART_S = 5.0
+
+    def __init__(self, dt_s: float, accel_var: float, accel_error_sd: float, accel_error_time_s: float, vs_var: float,
+                 vs_drift_sd: float, vs_drift_time_s: float, baro_var: float, baro_lag_s: float,
+                 radar_noise_var: float, radar_noise_frac: float, radar_hold: float, radar_lag_s: float,
+                 radar_max_height_m: float, terrain_var_per_m: float, accel_offset_sd: float = 1e-6,
+                 accel_offset_time_s: float = 600.0):
+        for name, v in (("radar_noise_var", radar_noise_var), ("radar_hold", radar_hold),
+                        ("radar_max_height_m", radar_max_height_m), ("terrain_var_per_m", terrain_var_per_m),
+                        ("accel_offset_sd", accel_offset_sd), ("accel_offset_time_s", accel_offset_time_s)):
+            if not (isinstance(v, (int, float)) and math.isfinite(v) and v > 0.0):
+                raise ValueError(f"{name} must be a positive finite number, got {v!r}")
+        for name, v in (("radar_noise_frac", radar_noise_frac), ("radar_lag_s", radar_lag_s)):
+            if not (isinstance(v, (int, float)) and math.isfinite(v) and v >= 0.0):
+                raise ValueError(f"{name} must be a finite number >= 0, got {v!r}")
+        self.dt_s = float(dt_s)
+        self._base = (float(dt_s), float(accel_var), float(accel_error_sd), float(accel_error_time_s), float(vs_var),
+                      float(vs_drift_sd), float(vs_drift_time_s), float(baro_var), float(baro_lag_s))
+        self.design = baro_inertial_design(*self._base)
+        self._radar = (float(radar_noise_var), float(radar_noise_frac), float(radar_hold), float(radar_lag_s),
+                       float(terrain_var_per_m), float(accel_offset_sd), float(accel_offset_time_s))
+        self.radar_max_height_m = float(radar_max_height_m)
+        _m, _A, _B, var = radar_baro_inertial_gain(self._base, self._radar, (0, 1), 0.0, 80.0)
+        d = self.design
+        self._phi_b, self._phi_d, self._a = d["phi_b"], d["phi_d"], d["a"]
+        self._a_r = 1.0 if radar_lag_s == 0.0 else _Lag(float(radar_lag_s), self.dt_s).a
+        self._phi_beta = math.exp(-self.dt_s / float(accel_offset_time_s))
+        self._gains: dict = {}
+        self.vs_error_var = var
+        self.reset(math.nan, math.nan)
+
+    def reset(self, vs_mps: float, h_baro_m: float) -> None:
+        """Start at ḣ̂ = ``vs_mps``, ĥ = ĥ_L = ``h_baro_m``; the radar offset unknown until the
+        first radar sample."""
+        self.x = [float(h_baro_m), float(vs_mps), 0.0, 0.0, float(h_baro_m), 0.0, 0.0, 0.0]
+        self._radar_started = False
+        self._radar_gap_s = 0.0
+        self.invalid_count = 0
+        self.n_updates = 0
+        self.radar_updates = 0
+
+    @property
+    def vs_mps(self) -> float:
+        return self.x[1]
+
+    @property
+    def vs_drift_mps(self) -> float:
+        return self.x[3]
+
+    @property
+    def radar_offset_m(self) -> float:
+        return self.x[5] if self._radar_started else math.nan
+
+    def gain(self, rows: tuple[int, ...], height_m: float, ground_speed_mps: float):
+        """The scheduled stationary gain (:func:`radar_baro_inertial_gain`) for these measurements."""
+        k = min(len(RADAR_HEIGHT_GRID_M) - 1, max(0, round(math.log2(1.0 + max(height_m, 0.0) / 2.0)))) if 2 in rows else 0
+        vg = max(1.0, round(ground_speed_mps / TERRAIN_SPEED_STEP_MPS)) * TERRAIN_SPEED_STEP_MPS \
+            if math.isfinite(ground_speed_mps) and 2 in rows else 80.0
+        key = (rows, k, vg)
+        m = self._gains.get(key)
+        if m is None:  # as 8 rows of (INS, baro, radar) gains, 0 for a measurement not in ``rows``
+            g = radar_baro_inertial_gain(self._base, self._radar, rows, RADAR_HEIGHT_GRID_M[k], vg)[0]
+            m = tuple(tuple(row[rows.index(j)] if j in rows else 0.0 for j in range(3)) for row in g)
+            self._gains[key] = m
+        return m
+
+    def update(self, a_up_mps2: float, vs_mps: float, h_baro_m: float, h_radar_m: float = math.nan,
+               ground_speed_mps: float = math.nan) -> float:
+        """One law step; returns ḣ̂ [m/s]."""
+        x = self.x
+        if x[1] != x[1] or x[0] != x[0]:  # not started: start on the first finite pair
+            if math.isfinite(vs_mps) and math.isfinite(h_baro_m):
+                self.reset(vs_mps, h_baro_m)
+            return self.x[1]
+        if math.isfinite(a_up_mps2):
+            u = a_up_mps2
+        else:  # predict without acceleration: ḣ̂ held (as BaroInertialFilter)
+            u = x[2] + x[7]
+            self.invalid_count += 1
+        h, v, b, d, hl, o, rl, beta = x
+        dt = self.dt_s
+        acc = u - b - beta
+        h = h + dt * v + 0.5 * dt * dt * acc
+        x = [h, v + dt * acc, self._phi_b * b, self._phi_d * d, hl + self._a * (h - hl), o,
+             rl + self._a_r * (h - o - rl), self._phi_beta * beta]
+        ok_v, ok_h = math.isfinite(vs_mps), math.isfinite(h_baro_m)
+        ok_r = math.isfinite(h_radar_m) and h_radar_m <= self.radar_max_height_m
+        if not ok_v:
+            self.invalid_count += 1
+        if not ok_h:
+            self.invalid_count += 1
+        if ok_r:
+            if not self._radar_started or self._radar_gap_s > self.RADAR_RESTART_S:
+                x[5], x[6] = x[0] - h_radar_m, h_radar_m  # the offset from this sample (the radar's lag settled)
+                self._radar_started = True
+            self._radar_gap_s = 0.0
+            self.radar_updates += 1
+        else:
+            self._radar_gap_s += self.dt_s
+        rows = _ROWS[ok_v + 2 * ok_h + 4 * ok_r]
+        if rows:
+            e0 = vs_mps - x[1] - x[3] if ok_v else 0.0
+            e1 = h_baro_m - x[4] if ok_h else 0.0
+            e2 = h_radar_m - x[6] if ok_r else 0.0
+            M = self.gain(rows, x[6] if ok_r else 0.0, ground_speed_mps)
+            x = [xi + m0 * e0 + m1 * e1 + m2 * e2 for xi, (m0, m1, m2) in zip(x, M)]
+        self.x = x
+        self.n_updates += 1
+        return x[1]
+
+
 def ground_alpha_from(theta_rad: float, phi_rad: float, psi_rad: float, track_rad: float,
                       ground_speed_mps: float, vertical_speed_mps: float) -> float:
     """:func:`dlc.laws.base.ground_alpha_rad` from its six inputs (the law's filtered θ
@@ -659,13 +886,14 @@ class InertialEstimator:
 
     def __init__(self, dt_s: float, theta_var: float, q_var: float, vs_var: float, nz_var: float,
                  accel_model_sd_mps2: float = 0.05, gyro_bias_walk: float = 1e-5, accel_bias_walk: float = 1e-3,
-                 vertical: BaroInertialFilter | None = None):
+                 vertical: BaroInertialFilter | RadarBaroInertialFilter | None = None):
         self.dt_s = float(dt_s)
         th_args = (float(dt_s), float(q_var), float(gyro_bias_walk ** 2 * dt_s), float(theta_var))
         vs_args = (float(dt_s), float(nz_var * G0_MPS2 * G0_MPS2 + accel_model_sd_mps2 ** 2), float(accel_bias_walk ** 2 * dt_s),
                    float(vs_var))
         self.theta = RateAidedFilter(*th_args)
         self.vertical = vertical
+        self._radar = isinstance(vertical, RadarBaroInertialFilter)
         #: the two-state vertical filter (None with a baro-inertial ``vertical`` channel, which replaces it)
         self.vs = RateAidedFilter(*vs_args) if vertical is None else None
         #: stationary error variances of θ̂ [rad²] and ḣ̂ [(m/s)²] (for a Kalman filter downstream)
@@ -708,7 +936,11 @@ class InertialEstimator:
                         h_in = math.nan
                     if "nz_g" in invalid:
                         a_up = math.nan
-                vs = self.vertical.update(a_up, vs_in, h_in)
+                if self._radar:
+                    r_in = math.nan if "altitude_agl_m" in invalid else meas.altitude_agl_m
+                    vs = self.vertical.update(a_up, vs_in, h_in, r_in, meas.ground_speed_mps)
+                else:
+                    vs = self.vertical.update(a_up, vs_in, h_in)
         else:
             vs = self.vs.y if self.vertical is None else self.vertical.vs_mps
         gs = meas.ground_speed_mps
