@@ -258,6 +258,9 @@ def test_fast_mpc_benchmark_setup_pins():
     assert (Q[0, 0], Q[1, 1], R[0, 0], R[1, 1]) == (400.0, 100.0, 1.0, 2.0)
     for k in (3, 5, 6, 10):
         assert _line(f"| Fast MPC, Kmax {k} |")
+    from dlc.laws.mpc import MPCConfig
+
+    assert "is met from Kmax 6, the law's default (`MPCConfig.kmax`" in README and MPCConfig().kmax == 6
 
 
 # ------------------------------------------------------------------ cross-references inside the README

@@ -439,6 +439,10 @@ def test_fast_mpc_closed_loop_cost_pins():
         for N, txt in zip((5, 8, 20), cost_txt):
             pin(res[f"fast_kmax{k}"][f"N{N}"]["closed_loop_cost_increase_pct"], txt, "")
     assert "second exact reference (0.00 / 0.00 / 0.00)" in README
+    from dlc.laws.mpc import MPCConfig
+
+    for N in (5, 8, 20):  # issue 10: the law's default Kmax within +0.3 % of the exact MPC's cost
+        assert res[f"fast_kmax{MPCConfig().kmax}"][f"N{N}"]["closed_loop_cost_increase_pct"] <= 0.3
     for N in (5, 8, 20):
         pin(res["daqp"][f"N{N}"]["closed_loop_cost_increase_pct"], "0.00", "")
 

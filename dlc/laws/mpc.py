@@ -121,13 +121,14 @@ class MPCConfig:
         weight = DLC behaviour
     r_canard, r_elevator : R weights on the surfaces [1/rad²]
     kappa : barrier weight κ (fixed, §3.3.3), > 0
-    kmax : Newton iteration cap Kmax (Alg. 3.2), 1 … 100
+    kmax : Newton iteration cap Kmax (Alg. 3.2), 1 … 100 (6: the smallest cap whose closed-loop cost
+        on the Fast MPC benchmark stays within the issue-10 bound, see docs/mpc.md)
     tol : residual tolerance ε of Alg. 3.2, > 0
     alpha_ls, beta_ls : backtracking line-search parameters (Alg. 3.1)
     reg : relative regularisation of the unweighted directions of H
     residual_fail : a solve that stops at Kmax with ‖r‖ above this is a
         failure (fallback), > 0. The dual residual scales with the cost gradient
-        (‖r‖ of a few hundred right after a full-stick step at Kmax = 5 is
+        (‖r‖ of a few hundred right after a full-stick step at the default Kmax is
         normal and its u_0 is good), so only gross failures are caught here
     qn : Kalman process-noise variances, 6 values for [α, q, θ, d1, d2, d3] (Qn),
         per sample at 30 Hz; at another rate Qn = qn · (Ts · 30 Hz) (sampled
@@ -199,7 +200,7 @@ class MPCConfig:
     r_canard: float = 1.0
     r_elevator: float = 2.0
     kappa: float = 1e-4
-    kmax: int = 5
+    kmax: int = 6
     tol: float = 1e-3
     alpha_ls: float = 0.01
     beta_ls: float = 0.5
