@@ -482,3 +482,41 @@ def test_the_law_rate_is_not_faster_than_its_sensors():
         law = build_mpc_laws(MODEL, None, MPCConfig(sensors=sens))[0]
         assert law.rate_hz == hz, sens
         assert law.config.trim_alpha_window / law.rate_hz == pytest.approx(1000 / 60.0)
+
+
+def test_gust_rate_column_is_the_aerodynamic_q_column_discretised():
+    """The wind's pitch rate q_g enters as the aerodynamics see it, q − q_g: E_gust_rate is the ZOH
+    of minus the q column without its kinematic part (α̇ = … + q, θ̇ = q), against scipy's expm."""
+    import scipy.linalg
+
+    cfg = MPCConfig(model_actuators=False)
+    d = design_mpc(MODEL, cfg)
+    A3 = buildup_model(with_theta=True).A
+    aug = np.zeros((4, 4))
+    aug[:3, :3] = A3
+    aug[:3, 3] = [-(A3[0, 1] - 1.0), -A3[1, 1], 0.0]
+    e = scipy.linalg.expm(aug * cfg.dt_s)[:3, 3]
+    assert np.allclose(d.E_gust_rate, e, rtol=1e-9, atol=1e-15)
+    assert d.E_gust_rate[1] > 0.0  # pitch damping: a rising wind α (q_g > 0) pitches the nose up
+    # MIL-F-8785C's span filter τ_q = 4 b / (π V), b = 10 m (ADMIRE), V = 95 m/s (no operating point here)
+    assert d.gust_rate_tau_s == pytest.approx(4.0 * 10.0 / (math.pi * 95.0), rel=1e-12)
+
+
+def test_gust_rate_estimate_follows_the_wind_alpha_rate():
+    """A wind α ramp of 0.5°/s: the law's q_g estimate settles on the ramp's rate (frozen field,
+    q_g = α̇_w after the span filter); it is only computed with gust_rate_model (default off)."""
+    rate = math.radians(0.5)
+    on = MPCLaw(MODEL, MPCConfig(gust_rate_model=True, gust_lag_s=0.0))
+    _fly_gust(on, 120, lambda k: rate * k * on.dt_s)  # 2 s ≈ 15 τ_q
+    assert on.gust_rate_radps == pytest.approx(rate, rel=1e-3)
+    assert on.fallback_count == 0
+    off = MPCLaw(MODEL, MPCConfig(gust_lag_s=0.0))
+    _fly_gust(off, 120, lambda k: rate * k * off.dt_s)
+    assert off.gust_rate_radps == 0.0 and not MPCConfig().gust_rate_model and MPCConfig().gust_lead_s == 0.0
+
+
+def test_gust_rate_and_lead_settings_are_validated():
+    for bad in ({"gust_rate_model": 1}, {"gust_rate_span_m": 0.5}, {"gust_rate_span_m": math.nan},
+                {"gust_lead_s": -0.01}, {"gust_lead_s": 0.6}, {"gust_lead_tau_s": 0.0}):
+        with pytest.raises(ValueError, match=next(iter(bad))):
+            MPCConfig(**bad)

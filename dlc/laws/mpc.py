@@ -150,6 +150,13 @@ class MPCConfig:
         model has no ``speed_mps`` state), held over the horizon like α_w (our addition, issue 14)
     speed_cutoff_hz : cut-off of the second-order Butterworth low-pass on that airspeed
         change [Hz], 0.05 … 0.4 × rate_hz (the pitot noise; docs/mpc.md)
+    gust_rate_model : the wind's pitch rate is a measured disturbance too (our addition, issue 14):
+        in a frozen gust field the air's pitch rate is q_g = α̇_w, filtered by the span,
+        q_g = s / (1 + τ_q s) α_w with τ_q = 4 b / (π V) (MIL-F-8785C; JSBSim's Milspec model),
+        and the aerodynamics see q − q_g (JSBSim's ``velocities/q-aero-rad_sec``); it acts
+        through the aerodynamic part of the model's q column (the α̇ row without its kinematic
+        1, the q̇ row: pitch damping), held over the horizon like α_w
+    gust_rate_span_m : the span b of that filter [m], 1 … 100 (ADMIRE: 10 m)
     wind_tau_s : on sensed signals, time constant of the MPC's complementary wind-α filter [s],
         (0, 2] (:class:`dlc.laws.estimation.WindAlphaEstimator`; the LQ keeps
         :data:`dlc.laws.dlc_front.WIND_TAU_S`)
@@ -212,6 +219,10 @@ class MPCConfig:
     gust_lag_s: float = 0.05
     speed_model: bool = True
     speed_cutoff_hz: float = 2.0
+    gust_rate_model: bool = False
+    gust_lead_s: float = 0.0
+    gust_lead_tau_s: float = 0.134
+    gust_rate_span_m: float = 10.0
     wind_tau_s: float = 0.07
     measure_gamma: bool = True
     qn_gamma: float = 1e-7
@@ -256,6 +267,11 @@ class MPCConfig:
             raise ValueError(f"speed_model must be a bool, got {self.speed_model!r}")
         _finite("speed_cutoff_hz", self.speed_cutoff_hz, 0.05, 0.4 * float(self.rate_hz))
         _finite("wind_tau_s", self.wind_tau_s, 0.0, 2.0, lo_open=True)
+        if not isinstance(self.gust_rate_model, bool):
+            raise ValueError(f"gust_rate_model must be a bool, got {self.gust_rate_model!r}")
+        _finite("gust_rate_span_m", self.gust_rate_span_m, 1.0, 100.0)
+        _finite("gust_lead_s", self.gust_lead_s, 0.0, 0.5)
+        _finite("gust_lead_tau_s", self.gust_lead_tau_s, 0.0, 2.0, lo_open=True)
         if not isinstance(self.measure_gamma, bool):
             raise ValueError(f"measure_gamma must be a bool, got {self.measure_gamma!r}")
         _finite("qn_gamma", self.qn_gamma, 0.0, 1e10, lo_open=True)
@@ -298,6 +314,9 @@ class MPCDesign:
     config : MPCConfig
     E_gust : discrete effect (nx,) of a constant wind angle of attack α_w over one
         sample, x⁺ = A x + B u + E_gust α_w (used with ``gust_model``)
+    E_speed : the same for the airspeed change (``speed_model``)
+    E_gust_rate : the same for the wind's pitch rate q_g (``gust_rate_model``)
+    gust_rate_tau_s : τ_q = 4 b / (π V) of the q_g filter at the design speed
     """
 
     model: LinearModel
@@ -312,6 +331,8 @@ class MPCDesign:
     config: MPCConfig
     E_gust: np.ndarray = None
     E_speed: np.ndarray = None
+    E_gust_rate: np.ndarray = None
+    gust_rate_tau_s: float = 0.0
 
 
 def design_mpc(model: LinearModel, config: MPCConfig | None = None) -> MPCDesign:
@@ -356,12 +377,22 @@ def design_mpc(model: LinearModel, config: MPCConfig | None = None) -> MPCDesign
     if "speed_mps" in model.state_names:
         iv = model.state_names.index("speed_mps")
         s_c[:2] = model.A[[model.state_names.index("alpha_rad"), model.state_names.index("q_radps")], iv]
-    pme = LinearModel(pm.A, np.column_stack([pm.B, e_c, s_c]), pm.state_names,
-                      pm.input_names + ("alpha_wind_rad", "speed_mps"), None, dict(pm.operating_point))
+    # the wind's pitch rate q_g: the aerodynamics see q − q_g, so it acts through the
+    # aerodynamic part of the q column with the opposite sign (α̇ row without the kinematic
+    # q, q̇ row = pitch damping; not the θ̇ = q row)
+    r_c = np.zeros(pm.A.shape[0])
+    r_c[0] = -(m3.A[0, 1] - 1.0)
+    r_c[1] = -m3.A[1, 1]
+    pme = LinearModel(pm.A, np.column_stack([pm.B, e_c, s_c, r_c]), pm.state_names,
+                      pm.input_names + ("alpha_wind_rad", "speed_mps", "gust_rate_radps"), None,
+                      dict(pm.operating_point))
     dme = pme.discretize(dt)
     dm = LinearModel(dme.A, dme.B[:, :2], pm.state_names, pm.input_names, dt, dict(pm.operating_point))
     E_gust = dme.B[:, 2].copy()
     E_speed = dme.B[:, 3].copy()
+    E_rate = dme.B[:, 4].copy()
+    v_design = float(m3.operating_point.get("speed_mps", 95.0))
+    tau_q = 4.0 * cfg.gust_rate_span_m / (math.pi * max(v_design, 1.0))
     A, B = dm.A, dm.B
     nx, m = A.shape[0], 2
     pb = build_problem(A, B, np.diag([cfg.q_theta, cfg.q_gamma]), np.diag([cfg.r_canard, cfg.r_elevator]),
@@ -397,7 +428,7 @@ def design_mpc(model: LinearModel, config: MPCConfig | None = None) -> MPCDesign
     # least-squares target (3.18)/(4.11)
     Ms, W = target_system(A, B, cfg.target_dyn_weight, cfg.target_q_weight)
     T = np.linalg.pinv(W @ Ms) @ W
-    return MPCDesign(m3, dm, pb, Ae, Be, Ce, M_kf, K_kf, T, cfg, E_gust, E_speed)
+    return MPCDesign(m3, dm, pb, Ae, Be, Ce, M_kf, K_kf, T, cfg, E_gust, E_speed, E_rate, tau_q)
 
 
 def sensed_measurement_variances(sensors, dt_s: float, speed_mps: float) -> dict[str, float]:
@@ -503,6 +534,9 @@ class MPCLaw:
         self.alpha_wind_rad = 0.0  # lagged α_w − α_w0 (gust_model)
         self.speed0_mps = math.nan  # airspeed at engage (speed_model)
         self.dspeed_mps = 0.0  # airspeed change since engage, low-passed (speed_model)
+        self.gust_rate_radps = 0.0  # the wind's pitch rate q_g estimated from α_w (gust_rate_model)
+        self._alpha_wind_prev_rad = 0.0
+        self.gust_lead_rate_radps = 0.0  # α̇_w low-passed at gust_lead_tau_s (gust_lead_s)
         self._speed_lp = Lowpass2(self.config.speed_cutoff_hz, self.dt_s)
 
     def set_stick_mode(self, mode: str) -> None:
@@ -631,8 +665,19 @@ class MPCLaw:
             if math.isfinite(v):  # held otherwise
                 self.dspeed_mps = self._speed_lp.update(v)
         w_known = np.zeros(nx)  # the measured disturbances, held over the horizon
+        if cfg.gust_model and (cfg.gust_rate_model or cfg.gust_lead_s > 0.0):
+            # q_g = s / (1 + τ_q s) α_w (frozen field), discretised as a first-order low-pass
+            # of the α_w difference quotient; the lead's rate the same with its own τ
+            rate = (self.alpha_wind_rad - self._alpha_wind_prev_rad) / self.dt_s
+            a = math.exp(-self.dt_s / d.gust_rate_tau_s)
+            self.gust_rate_radps = a * self.gust_rate_radps + (1.0 - a) * rate
+            a = math.exp(-self.dt_s / cfg.gust_lead_tau_s)
+            self.gust_lead_rate_radps = a * self.gust_lead_rate_radps + (1.0 - a) * rate
+        self._alpha_wind_prev_rad = self.alpha_wind_rad
         if cfg.gust_model:
-            w_known += d.E_gust * self.alpha_wind_rad
+            w_known += d.E_gust * (self.alpha_wind_rad + cfg.gust_lead_s * self.gust_lead_rate_radps)
+            if cfg.gust_rate_model:
+                w_known += d.E_gust_rate * self.gust_rate_radps
         if cfg.speed_model and d.E_speed is not None:
             w_known += d.E_speed * self.dspeed_mps
         d_hat = d_hat + w_known
