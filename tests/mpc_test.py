@@ -510,9 +510,9 @@ def test_gust_rate_estimate_follows_the_wind_alpha_rate():
     _fly_gust(on, 120, lambda k: rate * k * on.dt_s)  # 2 s ≈ 15 τ_q
     assert on.gust_rate_radps == pytest.approx(rate, rel=1e-3)
     assert on.fallback_count == 0
-    off = MPCLaw(MODEL, MPCConfig(gust_lag_s=0.0))
+    off = MPCLaw(MODEL, MPCConfig(gust_lag_s=0.0, gust_lead_s=0.0))
     _fly_gust(off, 120, lambda k: rate * k * off.dt_s)
-    assert off.gust_rate_radps == 0.0 and not MPCConfig().gust_rate_model and MPCConfig().gust_lead_s == 0.0
+    assert off.gust_rate_radps == 0.0 and not MPCConfig().gust_rate_model
 
 
 def test_gust_rate_and_lead_settings_are_validated():
@@ -520,3 +520,18 @@ def test_gust_rate_and_lead_settings_are_validated():
                 {"gust_lead_s": -0.01}, {"gust_lead_s": 0.6}, {"gust_lead_tau_s": 0.0}):
         with pytest.raises(ValueError, match=next(iter(bad))):
             MPCConfig(**bad)
+
+
+def test_the_wind_alpha_lead_cuts_the_gamma_response_to_a_slow_gust():
+    """A 1° wind-α sine at 0.3 Hz (the band of the light-turbulence γ variance) on the law's own
+    model: the prediction holds α_w over the horizon, so without the lead the surfaces follow the
+    gust one lag late; the lead (default) predicts it and the measured γ moves far less."""
+    rms = {}
+    for lead in (0.0, MPCConfig().gust_lead_s):
+        law = MPCLaw(MODEL, MPCConfig(gust_lead_s=lead))
+        n = round(law.rate_hz)
+        g = _fly_gust(law, 20 * n, lambda k: math.radians(1.0) * math.sin(2.0 * math.pi * 0.3 * k / n))
+        rms[lead] = float(np.sqrt(np.mean(np.degrees(g[2 * n:]) ** 2)))
+        assert law.fallback_count == 0
+    assert MPCConfig().gust_lead_s > 0.0
+    assert rms[MPCConfig().gust_lead_s] < 0.5 * rms[0.0], rms  # measured 0.009° against 0.030°

@@ -157,6 +157,12 @@ class MPCConfig:
         through the aerodynamic part of the model's q column (the α̇ row without its kinematic
         1, the q̇ row: pitch damping), held over the horizon like α_w
     gust_rate_span_m : the span b of that filter [m], 1 … 100 (ADMIRE: 10 m)
+    gust_lead_s, gust_lead_tau_s : a lead on the measured wind α (our addition, issue 14):
+        α_w + T_lead · s / (1 + τ_lead s) α_w enters the prediction and the target in place of
+        α_w; it makes up for the lag of the α_w estimate (vane lag, the wind-α filter, the
+        actuators) at the frequencies of the light-turbulence γ variance, and its high-frequency
+        gain 1 + T_lead / τ_lead bounds what it adds to the sensor noise. T_lead 0 … 0.5 s
+        (0 = off), τ_lead > 0 … 2 s
     wind_tau_s : on sensed signals, time constant of the MPC's complementary wind-α filter [s],
         (0, 2] (:class:`dlc.laws.estimation.WindAlphaEstimator`; the LQ keeps
         :data:`dlc.laws.dlc_front.WIND_TAU_S`)
@@ -220,10 +226,10 @@ class MPCConfig:
     speed_model: bool = True
     speed_cutoff_hz: float = 2.0
     gust_rate_model: bool = False
-    gust_lead_s: float = 0.0
-    gust_lead_tau_s: float = 0.134
+    gust_lead_s: float = 0.3
+    gust_lead_tau_s: float = 0.6
     gust_rate_span_m: float = 10.0
-    wind_tau_s: float = 0.07
+    wind_tau_s: float = 0.12
     measure_gamma: bool = True
     qn_gamma: float = 1e-7
     rn_gamma: float = 1e-6
