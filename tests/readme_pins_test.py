@@ -142,16 +142,16 @@ def test_disturbance_variance_pins(tmp_path, capsys):
     ctx = "LQ 0.0004 / 0.0091 deg²"
     pin(vl["lq"]["gamma_var_deg2"], "0.0004", ctx)
     pin(li["lq"]["gamma_var_deg2"], "0.0091", ctx)
-    ctx = "MPC 0.0002 / 0.0030 deg²"
-    pin(vl["mpc"]["gamma_var_deg2"], "0.0002", ctx)
-    pin(li["mpc"]["gamma_var_deg2"], "0.0030", ctx)
+    ctx = "MPC 0.0001 / 0.0020 deg²"
+    pin(vl["mpc"]["gamma_var_deg2"], "0.0001", ctx)
+    pin(li["mpc"]["gamma_var_deg2"], "0.0020", ctx)
     ctx = "conventional law\n0.13 / 1.13 deg²"
     pin(vl["conventional"]["gamma_var_deg2"], "0.13", ctx)
     pin(li["conventional"]["gamma_var_deg2"], "1.13", ctx)
     vs = js["wind_step_vertical"]
-    ctx = "mean γ change LQ −0.013°, MPC −0.009°"
+    ctx = "mean γ change LQ −0.013°, MPC −0.011°"
     pin(vs["lq"]["gamma_mean_deg"], "−0.013", ctx)
-    pin(vs["mpc"]["gamma_mean_deg"], "−0.009", ctx)
+    pin(vs["mpc"]["gamma_mean_deg"], "−0.011", ctx)
     pin(vs["conventional"]["gamma_mean_deg"], "−1.80", "conventional −1.80°")
 
 
