@@ -254,3 +254,15 @@ def test_canard_reserve_holds_on_sensed_signals_in_a_full_aft_step():
     _, rec = run_step("lq", "delta_aft", sensors="typical")
     top = SurfaceLimits().canard_max_deg - CanardReserveConfig().reserve_deg
     assert np.nanmax(np.degrees(rec["cmd_canard_rad"])) <= top + 1e-6
+
+
+def test_mpc_wind_alpha_lead_stops_with_a_failed_vane():
+    """A stuck α vane: the MPC takes it as failed, its wind α returns to the engage value and the
+    lead on it adds nothing (no kick from the wind α's last step); the surfaces stay finite."""
+    cfg = sensor_config_from_table({"set": "typical", "failures": [{"sensor": "alpha_vane", "kind": "stuck", "time_s": 1.0}]})
+    f = fly(IC, "mpc", PilotInput(), 3.5, sensors=cfg, seed=2)
+    rec, law = f.record, f.laws[0]
+    assert law.config.gust_lead_s > 0.0
+    assert rec["mpc_vane_failed"][-1] == 1.0 and rec["mpc_vane_failed"][0] == 0.0
+    assert law.alpha_wind_rad == 0.0 and law.gust_lead_rate_radps == 0.0
+    assert np.all(np.isfinite(rec["cmd_canard_rad"])) and np.all(np.isfinite(rec["cmd_elevator_rad"]))

@@ -671,6 +671,10 @@ class MPCLaw:
             if math.isfinite(v):  # held otherwise
                 self.dspeed_mps = self._speed_lp.update(v)
         w_known = np.zeros(nx)  # the measured disturbances, held over the horizon
+        if self.sensed and self.front.vane_failed:
+            # the wind α is no longer known (feed-forward off): no rate from its last step either
+            self.gust_rate_radps = self.gust_lead_rate_radps = 0.0
+            self._alpha_wind_prev_rad = self.alpha_wind_rad
         if cfg.gust_model and (cfg.gust_rate_model or cfg.gust_lead_s > 0.0):
             # q_g = s / (1 + τ_q s) α_w (frozen field), discretised as a first-order low-pass
             # of the α_w difference quotient; the lead's rate the same with its own τ
