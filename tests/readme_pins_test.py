@@ -270,7 +270,7 @@ def _sensed_study(sensors: str, tmp_path, capsys) -> dict:
 def test_sensed_study_typical_pins(tmp_path, capsys):
     js = _sensed_study("typical", tmp_path, capsys)
     for law, txt, lo, hi, ctx in (("lq", "3.12", "2.51", "4.13", "σ along LQ **3.12 m** (CI 2.51 … 4.13)"),
-                                  ("mpc", "1.60", "1.29", "2.14", "MPC **1.60 m** (1.29 … 2.14)"),
+                                  ("mpc", "1.54", "1.25", "2.10", "MPC **1.54 m** (1.25 … 2.10)"),
                                   ("conventional", "40.9", "32.8", "50.8", "conventional 40.9 m\n(32.8 … 50.8)")):
         pin(js[law]["touchdown_along_sd_m"], txt, ctx)
         pin(js[law]["touchdown_along_sd_ci_m"][0], lo, ctx)
