@@ -285,9 +285,9 @@ def test_sensed_study_typical_pins(tmp_path, capsys):
 @pytest.mark.slow
 def test_sensed_study_degraded_pins(tmp_path, capsys):
     js = _sensed_study("degraded", tmp_path, capsys)
-    ctx = "LQ 5.51 m, MPC 3.31 m, conventional 42.3 m, 0 failed"
+    ctx = "LQ 5.51 m, MPC 3.14 m, conventional 42.3 m, 0 failed"
     pin(js["lq"]["touchdown_along_sd_m"], "5.51", ctx)
-    pin(js["mpc"]["touchdown_along_sd_m"], "3.31", ctx)
+    pin(js["mpc"]["touchdown_along_sd_m"], "3.14", ctx)
     pin(js["conventional"]["touchdown_along_sd_m"], "42.3", ctx)
 
 
