@@ -121,13 +121,14 @@ class MPCConfig:
         weight = DLC behaviour
     r_canard, r_elevator : R weights on the surfaces [1/rad²]
     kappa : barrier weight κ (fixed, §3.3.3), > 0
-    kmax : Newton iteration cap Kmax (Alg. 3.2), 1 … 100
+    kmax : Newton iteration cap Kmax (Alg. 3.2), 1 … 100 (6: the smallest cap whose closed-loop cost
+        on the Fast MPC benchmark stays within the issue-10 bound, see docs/mpc.md)
     tol : residual tolerance ε of Alg. 3.2, > 0
     alpha_ls, beta_ls : backtracking line-search parameters (Alg. 3.1)
     reg : relative regularisation of the unweighted directions of H
     residual_fail : a solve that stops at Kmax with ‖r‖ above this is a
         failure (fallback), > 0. The dual residual scales with the cost gradient
-        (‖r‖ of a few hundred right after a full-stick step at Kmax = 5 is
+        (‖r‖ of a few hundred right after a full-stick step at the default Kmax is
         normal and its u_0 is good), so only gross failures are caught here
     qn : Kalman process-noise variances, 6 values for [α, q, θ, d1, d2, d3] (Qn),
         per sample at 30 Hz; at another rate Qn = qn · (Ts · 30 Hz) (sampled
@@ -149,6 +150,19 @@ class MPCConfig:
         model has no ``speed_mps`` state), held over the horizon like α_w (our addition, issue 14)
     speed_cutoff_hz : cut-off of the second-order Butterworth low-pass on that airspeed
         change [Hz], 0.05 … 0.4 × rate_hz (the pitot noise; docs/mpc.md)
+    gust_rate_model : the wind's pitch rate is a measured disturbance too (our addition, issue 14):
+        in a frozen gust field the air's pitch rate is q_g = α̇_w, filtered by the span,
+        q_g = s / (1 + τ_q s) α_w with τ_q = 4 b / (π V) (MIL-F-8785C; JSBSim's Milspec model),
+        and the aerodynamics see q − q_g (JSBSim's ``velocities/q-aero-rad_sec``); it acts
+        through the aerodynamic part of the model's q column (the α̇ row without its kinematic
+        1, the q̇ row: pitch damping), held over the horizon like α_w
+    gust_rate_span_m : the span b of that filter [m], 1 … 100 (ADMIRE: 10 m)
+    gust_lead_s, gust_lead_tau_s : a lead on the measured wind α (our addition, issue 14):
+        α_w + T_lead · s / (1 + τ_lead s) α_w enters the prediction and the target in place of
+        α_w; it makes up for the lag of the α_w estimate (vane lag, the wind-α filter, the
+        actuators) at the frequencies of the light-turbulence γ variance, and its high-frequency
+        gain 1 + T_lead / τ_lead bounds what it adds to the sensor noise. T_lead 0 … 0.5 s
+        (0 = off), τ_lead > 0 … 2 s
     wind_tau_s : on sensed signals, time constant of the MPC's complementary wind-α filter [s],
         (0, 2] (:class:`dlc.laws.estimation.WindAlphaEstimator`; the LQ keeps
         :data:`dlc.laws.dlc_front.WIND_TAU_S`)
@@ -199,7 +213,7 @@ class MPCConfig:
     r_canard: float = 1.0
     r_elevator: float = 2.0
     kappa: float = 1e-4
-    kmax: int = 5
+    kmax: int = 6
     tol: float = 1e-3
     alpha_ls: float = 0.01
     beta_ls: float = 0.5
@@ -211,7 +225,11 @@ class MPCConfig:
     gust_lag_s: float = 0.05
     speed_model: bool = True
     speed_cutoff_hz: float = 2.0
-    wind_tau_s: float = 0.07
+    gust_rate_model: bool = False
+    gust_lead_s: float = 0.3
+    gust_lead_tau_s: float = 0.6
+    gust_rate_span_m: float = 10.0
+    wind_tau_s: float = 0.12
     measure_gamma: bool = True
     qn_gamma: float = 1e-7
     rn_gamma: float = 1e-6
@@ -255,6 +273,11 @@ class MPCConfig:
             raise ValueError(f"speed_model must be a bool, got {self.speed_model!r}")
         _finite("speed_cutoff_hz", self.speed_cutoff_hz, 0.05, 0.4 * float(self.rate_hz))
         _finite("wind_tau_s", self.wind_tau_s, 0.0, 2.0, lo_open=True)
+        if not isinstance(self.gust_rate_model, bool):
+            raise ValueError(f"gust_rate_model must be a bool, got {self.gust_rate_model!r}")
+        _finite("gust_rate_span_m", self.gust_rate_span_m, 1.0, 100.0)
+        _finite("gust_lead_s", self.gust_lead_s, 0.0, 0.5)
+        _finite("gust_lead_tau_s", self.gust_lead_tau_s, 0.0, 2.0, lo_open=True)
         if not isinstance(self.measure_gamma, bool):
             raise ValueError(f"measure_gamma must be a bool, got {self.measure_gamma!r}")
         _finite("qn_gamma", self.qn_gamma, 0.0, 1e10, lo_open=True)
@@ -297,6 +320,9 @@ class MPCDesign:
     config : MPCConfig
     E_gust : discrete effect (nx,) of a constant wind angle of attack α_w over one
         sample, x⁺ = A x + B u + E_gust α_w (used with ``gust_model``)
+    E_speed : the same for the airspeed change (``speed_model``)
+    E_gust_rate : the same for the wind's pitch rate q_g (``gust_rate_model``)
+    gust_rate_tau_s : τ_q = 4 b / (π V) of the q_g filter at the design speed
     """
 
     model: LinearModel
@@ -311,6 +337,8 @@ class MPCDesign:
     config: MPCConfig
     E_gust: np.ndarray = None
     E_speed: np.ndarray = None
+    E_gust_rate: np.ndarray = None
+    gust_rate_tau_s: float = 0.0
 
 
 def design_mpc(model: LinearModel, config: MPCConfig | None = None) -> MPCDesign:
@@ -355,12 +383,22 @@ def design_mpc(model: LinearModel, config: MPCConfig | None = None) -> MPCDesign
     if "speed_mps" in model.state_names:
         iv = model.state_names.index("speed_mps")
         s_c[:2] = model.A[[model.state_names.index("alpha_rad"), model.state_names.index("q_radps")], iv]
-    pme = LinearModel(pm.A, np.column_stack([pm.B, e_c, s_c]), pm.state_names,
-                      pm.input_names + ("alpha_wind_rad", "speed_mps"), None, dict(pm.operating_point))
+    # the wind's pitch rate q_g: the aerodynamics see q − q_g, so it acts through the
+    # aerodynamic part of the q column with the opposite sign (α̇ row without the kinematic
+    # q, q̇ row = pitch damping; not the θ̇ = q row)
+    r_c = np.zeros(pm.A.shape[0])
+    r_c[0] = -(m3.A[0, 1] - 1.0)
+    r_c[1] = -m3.A[1, 1]
+    pme = LinearModel(pm.A, np.column_stack([pm.B, e_c, s_c, r_c]), pm.state_names,
+                      pm.input_names + ("alpha_wind_rad", "speed_mps", "gust_rate_radps"), None,
+                      dict(pm.operating_point))
     dme = pme.discretize(dt)
     dm = LinearModel(dme.A, dme.B[:, :2], pm.state_names, pm.input_names, dt, dict(pm.operating_point))
     E_gust = dme.B[:, 2].copy()
     E_speed = dme.B[:, 3].copy()
+    E_rate = dme.B[:, 4].copy()
+    v_design = float(m3.operating_point.get("speed_mps", 95.0))
+    tau_q = 4.0 * cfg.gust_rate_span_m / (math.pi * max(v_design, 1.0))
     A, B = dm.A, dm.B
     nx, m = A.shape[0], 2
     pb = build_problem(A, B, np.diag([cfg.q_theta, cfg.q_gamma]), np.diag([cfg.r_canard, cfg.r_elevator]),
@@ -396,7 +434,7 @@ def design_mpc(model: LinearModel, config: MPCConfig | None = None) -> MPCDesign
     # least-squares target (3.18)/(4.11)
     Ms, W = target_system(A, B, cfg.target_dyn_weight, cfg.target_q_weight)
     T = np.linalg.pinv(W @ Ms) @ W
-    return MPCDesign(m3, dm, pb, Ae, Be, Ce, M_kf, K_kf, T, cfg, E_gust, E_speed)
+    return MPCDesign(m3, dm, pb, Ae, Be, Ce, M_kf, K_kf, T, cfg, E_gust, E_speed, E_rate, tau_q)
 
 
 def sensed_measurement_variances(sensors, dt_s: float, speed_mps: float) -> dict[str, float]:
@@ -502,6 +540,9 @@ class MPCLaw:
         self.alpha_wind_rad = 0.0  # lagged α_w − α_w0 (gust_model)
         self.speed0_mps = math.nan  # airspeed at engage (speed_model)
         self.dspeed_mps = 0.0  # airspeed change since engage, low-passed (speed_model)
+        self.gust_rate_radps = 0.0  # the wind's pitch rate q_g estimated from α_w (gust_rate_model)
+        self._alpha_wind_prev_rad = 0.0
+        self.gust_lead_rate_radps = 0.0  # α̇_w low-passed at gust_lead_tau_s (gust_lead_s)
         self._speed_lp = Lowpass2(self.config.speed_cutoff_hz, self.dt_s)
 
     def set_stick_mode(self, mode: str) -> None:
@@ -630,8 +671,23 @@ class MPCLaw:
             if math.isfinite(v):  # held otherwise
                 self.dspeed_mps = self._speed_lp.update(v)
         w_known = np.zeros(nx)  # the measured disturbances, held over the horizon
+        if self.sensed and self.front.vane_failed:
+            # the wind α is no longer known (feed-forward off): no rate from its last step either
+            self.gust_rate_radps = self.gust_lead_rate_radps = 0.0
+            self._alpha_wind_prev_rad = self.alpha_wind_rad
+        if cfg.gust_model and (cfg.gust_rate_model or cfg.gust_lead_s > 0.0):
+            # q_g = s / (1 + τ_q s) α_w (frozen field), discretised as a first-order low-pass
+            # of the α_w difference quotient; the lead's rate the same with its own τ
+            rate = (self.alpha_wind_rad - self._alpha_wind_prev_rad) / self.dt_s
+            a = math.exp(-self.dt_s / d.gust_rate_tau_s)
+            self.gust_rate_radps = a * self.gust_rate_radps + (1.0 - a) * rate
+            a = math.exp(-self.dt_s / cfg.gust_lead_tau_s)
+            self.gust_lead_rate_radps = a * self.gust_lead_rate_radps + (1.0 - a) * rate
+        self._alpha_wind_prev_rad = self.alpha_wind_rad
         if cfg.gust_model:
-            w_known += d.E_gust * self.alpha_wind_rad
+            w_known += d.E_gust * (self.alpha_wind_rad + cfg.gust_lead_s * self.gust_lead_rate_radps)
+            if cfg.gust_rate_model:
+                w_known += d.E_gust_rate * self.gust_rate_radps
         if cfg.speed_model and d.E_speed is not None:
             w_known += d.E_speed * self.dspeed_mps
         d_hat = d_hat + w_known
