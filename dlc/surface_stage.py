@@ -40,7 +40,7 @@ from dataclasses import dataclass, replace
 from dlc import properties as P
 from dlc.faults import Fault, FaultInjector
 from dlc.laws.allocation import SURFACES as SIX, AllocationConfig, ControlAllocator
-from dlc.laws.monitor import SURFACES as SEVEN, MonitorConfig, SurfaceMonitor
+from dlc.laws.monitor import SURFACES as SEVEN, MonitorConfig, SurfaceMonitor, TestSignal, TestSignalConfig
 from dlc.laws.reversion import PITCH_ROLL, FaultEvent, ReversionConfig, ReversionPolicy
 
 _DEG = math.pi / 180.0
@@ -91,11 +91,19 @@ class SurfaceStage:
         continuing (``ReversionConfig(revert_on_canard=False)`` unless ``reversion_config``
         is given). Measured on the approach it diverges (docs/faults.md §8): the DLC laws
         need the canard; the default reverts on a canard failure (docs/faults.md §5).
+    test_signal : a :class:`dlc.laws.monitor.TestSignalConfig` (or True: the default one)
+        switches on the active test (docs/faults.md §2b): while DLC flies, a small
+        null-space sinusoid on the six pitch/roll surfaces (then always per-surface
+        commands: today's mix plus the test signal) and a lock-in check per surface, so
+        a surface stuck where its command stays is declared too. None/False (default):
+        off, the FCS mixes as without the stage.
+    test_effectiveness : rows (Cm, CL, Cl, Cn) × 6 for the test signal's null space;
+        default :func:`test_effectiveness` (the approach point)
     """
 
     def __init__(self, faults=(), *, effectiveness=None, accommodate: bool = True,
                  monitor_config: MonitorConfig | None = None, reversion_config: ReversionConfig | None = None,
-                 canard_pair: bool = False):
+                 canard_pair: bool = False, test_signal=None, test_effectiveness=None):
         faults = list(faults or ())
         for f in faults:
             if not isinstance(f, Fault):
@@ -119,6 +127,14 @@ class SurfaceStage:
         #: ``fn(FaultEvent)`` called for every event as it happens (the pilot is told:
         #: :func:`dlc.flight.fly` adds the pilot's ``notify`` if it has one)
         self.listeners: list = []
+        if test_signal is True:
+            test_signal = TestSignalConfig()
+        if test_signal is not None and test_signal is not False and not isinstance(test_signal, TestSignalConfig):
+            raise ValueError(f"test_signal must be a TestSignalConfig, True or None, got {test_signal!r}")
+        self.test_config = test_signal or None
+        self._test_E = test_effectiveness
+        self.test_signal: TestSignal | None = None
+        self._test_d = None
 
     # ------------------------------------------------------------------ binding
     def bind(self, sim):
@@ -155,6 +171,11 @@ class SurfaceStage:
         #: surface → time its residual first exceeded the threshold (the fault became visible) [s]
         self.manifest_t_s: dict[str, float] = {}
         self._set_per_surface(0.0)
+        if self.test_config is not None:
+            if self._test_E is None:
+                self._test_E = test_effectiveness()
+            self.test_signal = TestSignal(self.test_config, self._test_E)
+        self._test_d = None
 
     # ------------------------------------------------------------------ the frame
     def _step(self) -> bool:
@@ -162,10 +183,18 @@ class SurfaceStage:
         if inj._next < len(inj.faults):
             for f in inj.apply(self.sim, self._get_t()):
                 self._watch.append(self.monitor.monitors[f.surface])
+        td = None
+        if self.test_signal is not None and not self._revert_frames and self._get_engage[0]() > 0.5 \
+                and self._get_engage[1]() > 0.5:
+            td = self.test_signal.next()
         if self._revert_frames:
             self._hand_back()
         elif self.allocating:
-            self._allocate()
+            self._allocate(td[0] if td is not None else None)
+        elif td is not None:
+            self._mix(td[0])
+        elif self._test_d is not None:  # the test stopped (DLC disengaged): the FCS mixes again
+            self._set_per_surface(0.0)
         ok = self._fdm_run()
         new = None
         for m, gc, gp in self._pairs:
@@ -173,6 +202,18 @@ class SurfaceStage:
             if f is not None:
                 new = [] if new is None else new
                 new.append(f)
+        if td is not None:
+            cfg = self.test_config
+            d, dq = td
+            for (m, _, _), di, dqi in zip(self._pairs, d, dq):  # the six pitch/roll surfaces (first in SEVEN)
+                f = m.test(0.0, di, dqi, cfg)
+                if f is not None:
+                    new = [] if new is None else new
+                    new.append(f)
+        elif self._test_d is not None:
+            for m, _, _ in self._pairs[:6]:
+                m.test_pause()
+        self._test_d = td
         if self._watch:  # injected, not yet visible: the first frame its residual crosses the threshold
             th = self.monitor.config.threshold_deg
             for m in [m for m in self._watch if abs(m.residual_deg) > th or m.failure is not None]:
@@ -219,7 +260,15 @@ class SurfaceStage:
         self.allocator.reset({n: gp() * _DEG for n, gp in zip(SIX, self._get_pos6)})
         self.allocating = True
 
-    def _allocate(self) -> None:
+    def _mix(self, d) -> None:
+        """Today's mix (docs/fcs.md §1) plus the test signal, per surface (the actuators clamp the travel)."""
+        c, e, a = (g() for g in self._get_ext)
+        u = (c, c, e + a, e + a, e - a, e - a)
+        for s, ui, di in zip(self._set_six, u, d):
+            s(ui + di)
+        self._set_per_surface(1.0)
+
+    def _allocate(self, d=None) -> None:
         c, e, a = (g() * _DEG for g in self._get_ext)
         failed = self.monitor.failed_positions_rad()
         if self.canard_pair:
@@ -228,8 +277,12 @@ class SurfaceStage:
                 for n in _CANARDS:
                     failed.setdefault(n, failed[fc[0]])
         u = self.allocator.allocate(c, e, a, failed=failed)
-        for n, s in zip(SIX, self._set_six):
-            s(u[n] / _DEG)
+        if d is None:
+            for n, s in zip(SIX, self._set_six):
+                s(u[n] / _DEG)
+        else:  # the test signal on the healthy surfaces (their monitors keep testing them)
+            for n, s, di in zip(SIX, self._set_six, d):
+                s(u[n] / _DEG + (0.0 if n in failed else di))
         self._set_per_surface(1.0)
 
     def _hand_back(self) -> None:
@@ -272,6 +325,16 @@ class SurfaceStage:
 
 
 _B_CACHE: list = []
+_E_CACHE: list = []
+
+
+def test_effectiveness():
+    """(Cm, CL, Cl, Cn) × 6 at the approach point (``surface_effectiveness(yaw=True)``), cached."""
+    if not _E_CACHE:
+        from dlc.airframe.effectiveness import surface_effectiveness
+
+        _E_CACHE.append(surface_effectiveness(yaw=True))
+    return _E_CACHE[0]
 
 
 def default_effectiveness():

@@ -48,9 +48,11 @@ def _isa(altitude_m: float) -> tuple[float, float]:
 def surface_effectiveness(altitude_m: float = APPROACH["altitude_m"], mach: float = APPROACH["mach"],
                           alpha_deg: float = APPROACH["alpha_deg"], canard_deg: float = APPROACH["canard_deg"],
                           elevator_deg: float = APPROACH["elevator_deg"], step_deg: float = 1.0,
-                          airframe: Airframe | None = None) -> np.ndarray:
+                          airframe: Airframe | None = None, yaw: bool = False) -> np.ndarray:
     """B (3×6): rows (Cm about the c.g., CL, Cl about the c.g.) per rad of each surface
-    (columns :data:`SURFACES`) at the given condition, wings level, no rates, gear up."""
+    (columns :data:`SURFACES`) at the given condition, wings level, no rates, gear up;
+    ``yaw``: a fourth row Cn (about the c.g.: the reference point is only 0.15 m above it,
+    a vertical offset does not move the yawing moment)."""
     for name, v, lo, hi in (("altitude_m", altitude_m, 0.0, 12000.0), ("mach", mach, 0.1, 0.6),
                             ("alpha_deg", alpha_deg, -10.0, 30.0), ("canard_deg", canard_deg, -50.0, 25.0),
                             ("elevator_deg", elevator_deg, -28.72, 28.72), ("step_deg", step_deg, 0.01, 5.0)):
@@ -73,7 +75,7 @@ def surface_effectiveness(altitude_m: float = APPROACH["altitude_m"], mach: floa
         c = aero.coefficients(inp)
         return np.array([c["Cm"] - zc * c["CT"] / aero.C_REF_M,  # eq. BUILDUP §7 moment transfer
                          c["CN"] * ca - c["CT"] * sa,
-                         c["Cl"] + zc * c["CC"] / aero.B_REF_M])
+                         c["Cl"] + zc * c["CC"] / aero.B_REF_M] + ([c["Cn"]] if yaw else []))
 
     cols = []
     for s in SURFACES:

@@ -123,7 +123,7 @@ class ActuatorMonitor:
     """Monitor of one actuator (nominal model, residual, persistence, kind)."""
 
     __slots__ = ("surface", "cfg", "lo", "hi", "rate_dps", "dr", "a", "b", "a2", "b2", "r", "y", "y2", "hist", "count",
-                 "failure", "kind", "position_deg", "residual_deg", "c", "free", "cand", "cand_n")
+                 "failure", "kind", "position_deg", "residual_deg", "c", "free", "cand", "cand_n", "lockin", "tcount")
 
     def __init__(self, surface: str, config: MonitorConfig | None = None, limits: tuple | None = None):
         if surface not in NOMINAL_LIMITS and limits is None:
@@ -153,6 +153,40 @@ class ActuatorMonitor:
         self.c = p
         self.free = False  # moved faster than any powered actuator: floating
         self.cand, self.cand_n = None, 0
+        self.lockin = None  # the test-signal correlator (:meth:`test`), made on first use
+        self.tcount = 0
+
+    def test(self, t_s: float, d_deg: float, dq_deg: float, cfg: "TestSignalConfig") -> Failure | None:
+        """The active test, after :meth:`update` of the same frame: ``d_deg`` = this
+        surface's test command in this frame's command, ``dq_deg`` its quadrature. The
+        signed residual to the model envelope is correlated with it (:class:`LockIn`); a
+        persistent miss (up/down counter to ``cfg.persistence_frames``) declares the
+        failure (kind: :meth:`classify`, else stuck when not moving, floating when it moves)."""
+        if self.failure is not None:
+            return None
+        li = self.lockin
+        if li is None:
+            li = self.lockin = LockIn(cfg)
+        if li.update(self.residual_deg, d_deg, dq_deg):
+            self.tcount += 1
+        elif self.tcount > 0:
+            self.tcount -= 1
+        if self.tcount < cfg.persistence_frames:
+            return None
+        k = self.classify()
+        if k is None or k == "slow":
+            h = self.hist
+            moving = abs(h[-1] - h[0]) * self.cfg.rate_hz / (len(h) - 1) >= self.cfg.stuck_rate_dps
+            k = "floating" if moving else "stuck"
+        self.kind = k
+        self.failure = Failure(self.surface, k, float(t_s), self.position_deg, self.residual_deg)
+        return self.failure
+
+    def test_pause(self) -> None:
+        """No test signal this frame (reverted, conventional law): the correlator restarts."""
+        if self.lockin is not None and self.lockin.full:
+            self.lockin.reset()
+        self.tcount = 0
 
     def update(self, t_s: float, command_deg: float, measured_deg: float) -> Failure | None:
         """One 120 Hz frame: ``command_deg`` = the surface command written before this
@@ -282,3 +316,151 @@ class SurfaceMonitor:
     def kinds(self) -> dict:
         """Failed surface → current kind estimate (refined after the declaration)."""
         return {s: self.monitors[s].kind for s in self.failures}
+
+
+# --------------------------------------------------------------------------- active test signal
+@dataclass(frozen=True)
+class TestSignalConfig:
+    """The active built-in test of the six pitch/roll actuators (docs/faults.md §2b).
+
+    A small sinusoid at ``frequency_hz`` is added to each surface's command in the null
+    space of the surfaces' effectiveness (pitch, lift, roll and yaw moments zero to first
+    order: :func:`null_space_pattern`), and each surface's monitor correlates its model
+    residual with its own test signal (lock-in over ``window_frames``): a surface that
+    does not follow its test signal (stuck, floating) is declared failed even when its
+    ordinary command stays near the stuck position.
+
+    Attributes
+    ----------
+    frequency_hz : test frequency [Hz], [1, 10]; 4 Hz: one period in ``window_frames``
+        = 30 frames (0.25 s), below the actuator corner 1/(2πτ) = 3.2 Hz … 1.6 Hz (2τ) by
+        little so the surfaces still move 62 % (τ) / 37 % (2τ) of the command, above the
+        aircraft's rigid-body modes (short period ≈ 0.5 Hz, Dutch roll ≈ 0.3 Hz)
+    canard_amplitude_deg : test amplitude of each canard command [deg], [0, 1] (antisymmetric)
+    elevon_amplitude_deg : symmetric test amplitude of the outer elevon commands [deg], [0, 1]
+        (the inner ones oppose them by the ratio that cancels Cm and CL)
+    window_frames : lock-in window [frames], [12, 120]; a whole number of test periods
+    lockin_fraction : a residual component at the test frequency above this fraction of
+        the surface's commanded test amplitude is a miss, [0.05, 0.9]
+    lockin_floor_deg : and above this amplitude [deg], [0, 1] (position-measurement noise
+        and quantisation: a 0.01° σ gives 0.0026° of lock-in noise over 30 frames)
+    persistence_frames : lock-in misses (up/down counter) before the failure is declared, [1, 60]
+    """
+
+    frequency_hz: float = field(default=4.0, metadata={"range": (1.0, 10.0), "unit": "Hz"})
+    canard_amplitude_deg: float = field(default=0.1, metadata={"range": (0.0, 1.0), "unit": "deg"})
+    elevon_amplitude_deg: float = field(default=0.2, metadata={"range": (0.0, 1.0), "unit": "deg"})
+    window_frames: int = field(default=30, metadata={"range": (12, 120)})
+    lockin_fraction: float = field(default=0.2, metadata={"range": (0.05, 0.9)})
+    lockin_floor_deg: float = field(default=0.01, metadata={"range": (0.0, 1.0), "unit": "deg"})
+    persistence_frames: int = field(default=6, metadata={"range": (1, 60)})
+
+    def __post_init__(self):
+        check_fields(self)
+        periods = self.window_frames * self.frequency_hz / BASE_RATE_HZ
+        if abs(periods - round(periods)) > 1e-9 or round(periods) < 1:
+            raise ValueError(f"TestSignalConfig: window_frames {self.window_frames} must hold a whole number of "
+                             f"test periods ({periods:g} at {self.frequency_hz:g} Hz and {BASE_RATE_HZ:g} Hz)")
+
+
+PITCH_ROLL6 = SURFACES[:6]
+
+
+def null_space_pattern(effectiveness) -> tuple[tuple, tuple]:
+    """The test signal's two shapes over the six pitch/roll surfaces (``PITCH_ROLL6`` order)
+    from ``effectiveness`` (rows Cm, CL, Cl, Cn; columns the six surfaces; any unit):
+
+    * symmetric (left = right; Cl, Cn cancel by symmetry): canards 0, inner elevons −k,
+      outer elevons 1, k the least-squares ratio that cancels Cm and CL (the elevons'
+      Cm and CL are nearly collinear: one k cancels both; the canards cannot join a
+      symmetric null vector, their Cm/CL ratio has the other sign);
+    * antisymmetric (left = −right; Cm, CL cancel by symmetry): canards ±1, inner and outer
+      elevons solving Cl = Cn = 0.
+
+    Returns (symmetric, antisymmetric), each a 6-tuple (outer elevon resp. canard = 1)."""
+    rows = [list(map(float, r)) for r in effectiveness]
+    if len(rows) < 4 or any(len(r) != 6 for r in rows):
+        raise ValueError("null_space_pattern: effectiveness must have rows (Cm, CL, Cl, Cn) × 6 surfaces")
+    cm, cl_, roll, yaw = rows[:4]
+    # symmetric: minimise ‖(−k·inner + outer)‖ over Cm, CL  ->  k = <inner, outer> / <inner, inner>
+    ai = (cm[2] + cm[4], cl_[2] + cl_[4])
+    ao = (cm[3] + cm[5], cl_[3] + cl_[5])
+    k = (ai[0] * ao[0] + ai[1] * ao[1]) / (ai[0] ** 2 + ai[1] ** 2)
+    sym = (0.0, 0.0, -k, 1.0, -k, 1.0)
+    # antisymmetric: canards +1 / −1, elevons (i, o, −i, −o): Cl and Cn zero
+    a11, a12 = roll[2] - roll[4], roll[3] - roll[5]
+    a21, a22 = yaw[2] - yaw[4], yaw[3] - yaw[5]
+    b1, b2 = -(roll[0] - roll[1]), -(yaw[0] - yaw[1])
+    det = a11 * a22 - a12 * a21
+    if abs(det) < 1e-15:
+        raise ValueError("null_space_pattern: the elevons cannot cancel the canards' roll and yaw")
+    i, o = (b1 * a22 - a12 * b2) / det, (a11 * b2 - a21 * b1) / det
+    anti = (1.0, -1.0, i, o, -i, -o)
+    return sym, anti
+
+
+class TestSignal:
+    """The per-surface test commands: ``d_i(t) = A_s sym_i sin ωt + A_a anti_i cos ωt`` [deg]
+    (the two null-space shapes in quadrature, so every surface moves and each one's
+    reference is its own signal), and the quadrature reference ``d̃_i`` (90° ahead)."""
+
+    def __init__(self, config: TestSignalConfig, effectiveness):
+        self.cfg = config
+        sym, anti = null_space_pattern(effectiveness)
+        self.s = tuple(config.elevon_amplitude_deg * v for v in sym)
+        self.c = tuple(config.canard_amplitude_deg * v for v in anti)
+        self.amplitude_deg = tuple(math.hypot(a, b) for a, b in zip(self.s, self.c))
+        self.w = 2.0 * math.pi * config.frequency_hz / BASE_RATE_HZ  # rad per frame
+        self.frame = 0
+
+    def next(self) -> tuple[tuple, tuple]:
+        """(d, d̃) of the six surfaces for this frame; advances one frame."""
+        th = self.w * self.frame
+        self.frame += 1
+        sn, cs = math.sin(th), math.cos(th)
+        d = tuple(a * sn + b * cs for a, b in zip(self.s, self.c))
+        dq = tuple(a * cs - b * sn for a, b in zip(self.s, self.c))
+        return d, dq
+
+
+class LockIn:
+    """Sliding-window correlation of a monitor's residual with its test signal (one surface).
+
+    ``update(e, d, dq)`` with the signed residual ``e`` [deg], the test command ``d`` and its
+    quadrature ``d̃`` [deg]: over the last N frames ``ρ = sqrt((Σ e d)² + (Σ e d̃)²) / Σ d²``,
+    the residual's component at the test frequency as a fraction of the test amplitude
+    (a healthy actuator: 0 — its residual to the model envelope is 0; a stuck one ≈ the
+    envelope's response to the test signal). Returns True for a miss."""
+
+    __slots__ = ("cfg", "n", "buf", "k", "si", "sq", "sd", "full", "amp_deg", "ratio")
+
+    def __init__(self, cfg: TestSignalConfig):
+        self.cfg = cfg
+        self.n = int(cfg.window_frames)
+        self.reset()
+
+    def reset(self):
+        self.buf = [(0.0, 0.0, 0.0)] * self.n
+        self.k = 0
+        self.si = self.sq = self.sd = 0.0
+        self.full = 0
+        self.amp_deg = self.ratio = 0.0
+
+    def update(self, e: float, d: float, dq: float) -> bool:
+        x = (e * d, e * dq, d * d)
+        o = self.buf[self.k]
+        self.buf[self.k] = x
+        self.k = (self.k + 1) % self.n
+        self.si += x[0] - o[0]
+        self.sq += x[1] - o[1]
+        self.sd += x[2] - o[2]
+        if self.full < self.n:
+            self.full += 1
+            return False
+        if self.sd <= 1e-12:
+            self.amp_deg = self.ratio = 0.0
+            return False
+        m = math.sqrt(self.si * self.si + self.sq * self.sq)
+        self.ratio = m / self.sd
+        self.amp_deg = self.ratio * math.sqrt(2.0 * self.sd / self.n)
+        return self.ratio > self.cfg.lockin_fraction and self.amp_deg > self.cfg.lockin_floor_deg

@@ -74,7 +74,8 @@ def cases(quick: bool = False) -> list[Case]:
     """The campaign's cases (``quick``: the six stuck surfaces, one floating, severe turbulence)."""
     b = _base()
     nominal = DesignSection(model="nominal")
-    b = replace(b, design=nominal)
+    # every case flies the active actuator test (docs/faults.md §2b) while DLC flies
+    b = replace(b, design=nominal, aircraft=AircraftSection(surface_test_signal=True))
 
     def mk(name, group, **kw):
         return Case(name, group, replace(b, name=name, **kw))
@@ -83,7 +84,7 @@ def cases(quick: bool = False) -> list[Case]:
         return replace(b.initial, **kw)
 
     def ac(**kw):
-        return AircraftSection(**kw)
+        return replace(b.aircraft, **kw)
 
     def fault(surface, kind, **kw):
         return (Fault(surface, kind, time_s=FAULT_TIME_S, **kw),)

@@ -211,7 +211,10 @@ def _fly(sc: Scenario, law: str, seed: int, with_trace: bool, pacer=None, flight
 
     from dlc.realtime import chain
 
-    flight = fly(ic, laws, make_pilot, sc.duration_s, stop=chain(pacer, guard), sim=sim, faults=list(sc.faults),
+    from dlc.surface_stage import SurfaceStage
+
+    stage = SurfaceStage(sc.faults, test_signal=bool(sc.aircraft.surface_test_signal))
+    flight = fly(ic, laws, make_pilot, sc.duration_s, stop=chain(pacer, guard), sim=sim, surface_stage=stage,
                  on_start=lambda sim, trim, t0: schedule.start(sim, int(seed), t0),
                  sensors=sc.sensors, seed=int(seed))  # [sensors], seeded from the run's seed
     rec, trim = flight.record, flight.trim
