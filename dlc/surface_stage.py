@@ -99,11 +99,17 @@ class SurfaceStage:
         off, the FCS mixes as without the stage.
     test_effectiveness : rows (Cm, CL, Cl, Cn) × 6 for the test signal's null space;
         default :func:`test_effectiveness` (the approach point)
+    canard_asymmetry_trim : after a reversion with a canard failed (default True), the
+        rolling and yawing moments of the two canards' difference (the stuck one where it
+        stuck, the healthy one where the conventional law puts it) are cancelled by
+        aileron and rudder added to the lateral law's commands (feed-forward from the
+        measured canard positions, :func:`lateral_trim_matrix`; docs/faults.md §5)
     """
 
     def __init__(self, faults=(), *, effectiveness=None, accommodate: bool = True,
                  monitor_config: MonitorConfig | None = None, reversion_config: ReversionConfig | None = None,
-                 canard_pair: bool = False, test_signal=None, test_effectiveness=None):
+                 canard_pair: bool = False, test_signal=None, test_effectiveness=None,
+                 canard_asymmetry_trim: bool = True):
         faults = list(faults or ())
         for f in faults:
             if not isinstance(f, Fault):
@@ -135,6 +141,8 @@ class SurfaceStage:
         self._test_E = test_effectiveness
         self.test_signal: TestSignal | None = None
         self._test_d = None
+        self.canard_asymmetry_trim = bool(canard_asymmetry_trim)
+        self._trim = None  # (kL, kR) rows: aileron, rudder [deg per deg of each canard] while trimming
 
     # ------------------------------------------------------------------ binding
     def bind(self, sim):
@@ -150,6 +158,8 @@ class SurfaceStage:
         self._set_six = tuple(s(P.EXT_SURFACE_CMD_DEG[n]) for n in SIX)
         self._set_per_surface = s(P.EXT_PER_SURFACE)
         self._set_pitch_engage = s(P.EXT_PITCH_ENGAGE)
+        self._lat_cmd = ((g(P.EXT_AILERON_CMD_DEG), s(P.EXT_AILERON_CMD_DEG)),
+                         (g(P.EXT_RUDDER_CMD_DEG), s(P.EXT_RUDDER_CMD_DEG)))
         self._fdm_run = sim.fdm.run
         return self._step
 
@@ -165,6 +175,7 @@ class SurfaceStage:
         self.allocating = False
         self.reverted = False
         self._revert_frames = 0
+        self._trim = None
         self.events = []
         self.injector = FaultInjector([replace(f, time_s=f.time_s + self.t0_s) for f in self.faults])
         self._watch = []
@@ -189,6 +200,8 @@ class SurfaceStage:
             td = self.test_signal.next()
         if self._revert_frames:
             self._hand_back()
+            if self._trim is not None and self._get_engage[1]() > 0.5:
+                self._trim_lateral()
         elif self.allocating:
             self._allocate(td[0] if td is not None else None)
         elif td is not None:
@@ -250,6 +263,8 @@ class SurfaceStage:
             if ev.action == "revert" and not self.reverted:
                 self.reverted = True
                 self._revert_frames = 1  # hold the commands this frame, hand back on the next
+                if self.canard_asymmetry_trim and any(n in self.monitor.failures for n in _CANARDS):
+                    self._trim = lateral_trim_matrix()
 
     def _start_allocation(self) -> None:
         if self.allocator is None:
@@ -284,6 +299,15 @@ class SurfaceStage:
             for n, s, di in zip(SIX, self._set_six, d):
                 s(u[n] / _DEG + (0.0 if n in failed else di))
         self._set_per_surface(1.0)
+
+    def _trim_lateral(self) -> None:
+        """Aileron and rudder that cancel the canards' asymmetric Cl and Cn (added to the lateral
+        law's commands of this frame, which the simulator writes every frame)."""
+        pl, pr = self._get_pos6[0](), self._get_pos6[1]()
+        (ka_l, ka_r), (kr_l, kr_r) = self._trim
+        (ga, sa), (gr, sr) = self._lat_cmd
+        sa(ga() + ka_l * pl + ka_r * pr)
+        sr(gr() + kr_l * pl + kr_r * pr)
 
     def _hand_back(self) -> None:
         # the conventional law takes the pitch axis; the FCS fader starts it at the surfaces
@@ -325,6 +349,24 @@ class SurfaceStage:
 
 
 _B_CACHE: list = []
+_T_CACHE: list = []
+
+
+def lateral_trim_matrix():
+    """((aileron per left canard, per right canard), (rudder per left, per right)) [deg/deg]:
+    the aileron (left elevons +δa, right −δa) and rudder that cancel the canards' Cl and Cn
+    at the approach point (the symmetric part of the canards makes none)."""
+    if not _T_CACHE:
+        import numpy as np
+
+        from dlc.airframe.effectiveness import rudder_effectiveness
+
+        E = np.asarray(test_effectiveness())
+        a = E[2:4, 2] + E[2:4, 3] - E[2:4, 4] - E[2:4, 5]  # (Cl, Cn) per rad of aileron
+        M = np.column_stack([a, rudder_effectiveness()])
+        K = -np.linalg.solve(M, E[2:4, 0:2])  # rows aileron, rudder; columns left, right canard
+        _T_CACHE.append(((float(K[0, 0]), float(K[0, 1])), (float(K[1, 0]), float(K[1, 1]))))
+    return _T_CACHE[0]
 _E_CACHE: list = []
 
 

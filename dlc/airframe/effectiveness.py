@@ -109,3 +109,29 @@ def pitch_stiffness_per_rad(altitude_m: float = APPROACH["altitude_m"], mach: fl
         return c["Cm"] - zc * c["CT"] / aero.C_REF_M
 
     return (cm(alpha_deg + step_deg) - cm(alpha_deg - step_deg)) / math.radians(2.0 * step_deg)
+
+
+def rudder_effectiveness(altitude_m: float = APPROACH["altitude_m"], mach: float = APPROACH["mach"],
+                         alpha_deg: float = APPROACH["alpha_deg"], step_deg: float = 1.0,
+                         airframe: Airframe | None = None) -> np.ndarray:
+    """(Cl about the c.g., Cn) per rad of rudder at the approach point (central difference
+    ±``step_deg`` of the build-up twin, wings level, no rates, gear up; the surfaces at the
+    approach setting of :func:`surface_effectiveness`)."""
+    af = airframe if airframe is not None else Airframe()
+    zc = af.ref_offset_m[2]
+    rho, a = _isa(altitude_m)
+    v = mach * a
+    el, ca = APPROACH["elevator_deg"], APPROACH["canard_deg"]
+    base = {"altitude_m": altitude_m, "mach": mach, "V_mps": v, "qbar_Pa": 0.5 * rho * v * v,
+            "alpha_deg": alpha_deg, "beta_deg": 0.0, "p_radps": 0.0, "q_radps": 0.0, "r_radps": 0.0,
+            "right_canard_deg": ca, "left_canard_deg": ca,
+            "right_outer_elevon_deg": el, "right_inner_elevon_deg": el,
+            "left_inner_elevon_deg": el, "left_outer_elevon_deg": el,
+            "rudder_deg": 0.0, "le_flap_deg": 0.0, "gear_down": 0, "capture_ratio": 0.245,
+            "alpha_dot_radps": 0.0, "beta_dot_radps": 0.0, "nz_g": 1.0, "q_dot_radps2": 0.0}
+
+    def lat(r):
+        c = aero.coefficients(dict(base, rudder_deg=r))
+        return np.array([c["Cl"] + zc * c["CC"] / aero.B_REF_M, c["Cn"]])
+
+    return (lat(step_deg) - lat(-step_deg)) / math.radians(2.0 * step_deg)
