@@ -40,7 +40,7 @@ from dataclasses import dataclass, replace
 from dlc import properties as P
 from dlc.faults import Fault, FaultInjector
 from dlc.laws.allocation import SURFACES as SIX, AllocationConfig, ControlAllocator
-from dlc.laws.monitor import SURFACES as SEVEN, MonitorConfig, SurfaceMonitor, TestSignal, TestSignalConfig
+from dlc.laws.monitor import SURFACES as SEVEN, MonitorConfig, SurfaceMonitor, ActiveTestSignal, ActiveTestConfig
 from dlc.laws.reversion import PITCH_ROLL, FaultEvent, ReversionConfig, ReversionPolicy
 
 _DEG = math.pi / 180.0
@@ -91,7 +91,7 @@ class SurfaceStage:
         continuing (``ReversionConfig(revert_on_canard=False)`` unless ``reversion_config``
         is given). Measured on the approach it diverges (docs/faults.md §8): the DLC laws
         need the canard; the default reverts on a canard failure (docs/faults.md §5).
-    test_signal : a :class:`dlc.laws.monitor.TestSignalConfig` (or True: the default one)
+    test_signal : a :class:`dlc.laws.monitor.ActiveTestConfig` (or True: the default one)
         switches on the active test (docs/faults.md §2b): while DLC flies, a small
         null-space sinusoid on the six pitch/roll surfaces (then always per-surface
         commands: today's mix plus the test signal) and a lock-in check per surface, so
@@ -134,12 +134,12 @@ class SurfaceStage:
         #: :func:`dlc.flight.fly` adds the pilot's ``notify`` if it has one)
         self.listeners: list = []
         if test_signal is True:
-            test_signal = TestSignalConfig()
-        if test_signal is not None and test_signal is not False and not isinstance(test_signal, TestSignalConfig):
-            raise ValueError(f"test_signal must be a TestSignalConfig, True or None, got {test_signal!r}")
+            test_signal = ActiveTestConfig()
+        if test_signal is not None and test_signal is not False and not isinstance(test_signal, ActiveTestConfig):
+            raise ValueError(f"test_signal must be a ActiveTestConfig, True or None, got {test_signal!r}")
         self.test_config = test_signal or None
         self._test_E = test_effectiveness
-        self.test_signal: TestSignal | None = None
+        self.test_signal: ActiveTestSignal | None = None
         self._test_d = None
         self.canard_asymmetry_trim = bool(canard_asymmetry_trim)
         self._trim = None  # (kL, kR) rows: aileron, rudder [deg per deg of each canard] while trimming
@@ -185,7 +185,7 @@ class SurfaceStage:
         if self.test_config is not None:
             if self._test_E is None:
                 self._test_E = test_effectiveness()
-            self.test_signal = TestSignal(self.test_config, self._test_E)
+            self.test_signal = ActiveTestSignal(self.test_config, self._test_E)
         self._test_d = None
 
     # ------------------------------------------------------------------ the frame

@@ -51,6 +51,9 @@ NOMINAL_LIMITS = {
     "rudder": (-30.0, 30.0, 100.0),
 }
 ACTUATOR_TIME_CONSTANT_S = 0.05
+#: the active test's envelope also spans a lag this much faster than nominal (a faster actuator,
+#: or a continuous-time actuator against the discrete model, is no failure either)
+TEST_TAU_MIN_FACTOR = 0.75
 KINDS = ("stuck", "runaway", "floating", "slow")
 
 
@@ -123,7 +126,8 @@ class ActuatorMonitor:
     """Monitor of one actuator (nominal model, residual, persistence, kind)."""
 
     __slots__ = ("surface", "cfg", "lo", "hi", "rate_dps", "dr", "a", "b", "a2", "b2", "r", "y", "y2", "hist", "count",
-                 "failure", "kind", "position_deg", "residual_deg", "c", "free", "cand", "cand_n", "lockin", "tcount")
+                 "failure", "kind", "position_deg", "residual_deg", "c", "free", "cand", "cand_n", "lockin", "tcount",
+                 "test_residual_deg", "a3", "b3", "y3")
 
     def __init__(self, surface: str, config: MonitorConfig | None = None, limits: tuple | None = None):
         if surface not in NOMINAL_LIMITS and limits is None:
@@ -137,13 +141,15 @@ class ActuatorMonitor:
         self.a, self.b = k / (2.0 + k), (2.0 - k) / (2.0 + k)
         k2 = dt / (self.cfg.tau_s * self.cfg.tau_max_factor)
         self.a2, self.b2 = k2 / (2.0 + k2), (2.0 - k2) / (2.0 + k2)
+        k3 = dt / (self.cfg.tau_s * TEST_TAU_MIN_FACTOR)  # the active test's fastest model
+        self.a3, self.b3 = k3 / (2.0 + k3), (2.0 - k3) / (2.0 + k3)
         self.reset(0.0)
 
     def reset(self, position_deg: float) -> None:
         """Start (after trim, ``run_ic``): model states on the measured position, no failure."""
         p = float(position_deg) if math.isfinite(position_deg) else 0.0
         p = min(max(p, self.lo), self.hi)
-        self.r = self.y = self.y2 = p
+        self.r = self.y = self.y2 = self.y3 = p
         self.hist = [p] * (self.cfg.window_frames + 1)
         self.count = 0
         self.failure: Failure | None = None
@@ -155,8 +161,9 @@ class ActuatorMonitor:
         self.cand, self.cand_n = None, 0
         self.lockin = None  # the test-signal correlator (:meth:`test`), made on first use
         self.tcount = 0
+        self.test_residual_deg = 0.0
 
-    def test(self, t_s: float, d_deg: float, dq_deg: float, cfg: "TestSignalConfig") -> Failure | None:
+    def test(self, t_s: float, d_deg: float, dq_deg: float, cfg: "ActiveTestConfig") -> Failure | None:
         """The active test, after :meth:`update` of the same frame: ``d_deg`` = this
         surface's test command in this frame's command, ``dq_deg`` its quadrature. The
         signed residual to the model envelope is correlated with it (:class:`LockIn`); a
@@ -167,7 +174,7 @@ class ActuatorMonitor:
         li = self.lockin
         if li is None:
             li = self.lockin = LockIn(cfg)
-        if li.update(self.residual_deg, d_deg, dq_deg):
+        if li.update(self.test_residual_deg, d_deg, dq_deg):
             self.tcount += 1
         elif self.tcount > 0:
             self.tcount -= 1
@@ -217,12 +224,20 @@ class ActuatorMonitor:
         d = c - self.r
         dr = self.dr
         r = self.r + (dr if d > dr else -dr if d < -dr else d)
+        yp, y2p = self.y, self.y2
+        self.y3 = y3 = self.a3 * (r + self.r) + self.b3 * self.y3
         self.y = y = self.a * (r + self.r) + self.b * self.y
         self.y2 = y2 = self.a2 * (r + self.r) + self.b2 * self.y2  # the slowest healthy actuator
         self.r = r
         lo_env, hi_env = (y, y2) if y <= y2 else (y2, y)
         self.residual_deg = (lo_env - measured_deg if measured_deg < lo_env else
                              hi_env - measured_deg if measured_deg > hi_env else 0.0)
+        # the active test's residual: the envelope also spans the models one frame earlier (a timing
+        # misfit of up to one frame between the actuator and its model leaves no residual)
+        lo_t = min(lo_env, yp, y2p, y3)
+        hi_t = max(hi_env, yp, y2p, y3)
+        self.test_residual_deg = (lo_t - measured_deg if measured_deg < lo_t else
+                                  hi_t - measured_deg if measured_deg > hi_t else 0.0)
         if miss or abs(self.residual_deg) > self.cfg.threshold_deg:
             self.count += 1
         elif self.count > 0:
@@ -320,7 +335,7 @@ class SurfaceMonitor:
 
 # --------------------------------------------------------------------------- active test signal
 @dataclass(frozen=True)
-class TestSignalConfig:
+class ActiveTestConfig:
     """The active built-in test of the six pitch/roll actuators (docs/faults.md §2b).
 
     A small sinusoid at ``frequency_hz`` is added to each surface's command in the null
@@ -359,7 +374,7 @@ class TestSignalConfig:
         check_fields(self)
         periods = self.window_frames * self.frequency_hz / BASE_RATE_HZ
         if abs(periods - round(periods)) > 1e-9 or round(periods) < 1:
-            raise ValueError(f"TestSignalConfig: window_frames {self.window_frames} must hold a whole number of "
+            raise ValueError(f"ActiveTestConfig: window_frames {self.window_frames} must hold a whole number of "
                              f"test periods ({periods:g} at {self.frequency_hz:g} Hz and {BASE_RATE_HZ:g} Hz)")
 
 
@@ -399,12 +414,12 @@ def null_space_pattern(effectiveness) -> tuple[tuple, tuple]:
     return sym, anti
 
 
-class TestSignal:
+class ActiveTestSignal:
     """The per-surface test commands: ``d_i(t) = A_s sym_i sin ωt + A_a anti_i cos ωt`` [deg]
     (the two null-space shapes in quadrature, so every surface moves and each one's
     reference is its own signal), and the quadrature reference ``d̃_i`` (90° ahead)."""
 
-    def __init__(self, config: TestSignalConfig, effectiveness):
+    def __init__(self, config: ActiveTestConfig, effectiveness):
         self.cfg = config
         sym, anti = null_space_pattern(effectiveness)
         self.s = tuple(config.elevon_amplitude_deg * v for v in sym)
@@ -434,7 +449,7 @@ class LockIn:
 
     __slots__ = ("cfg", "n", "buf", "k", "si", "sq", "sd", "full", "amp_deg", "ratio")
 
-    def __init__(self, cfg: TestSignalConfig):
+    def __init__(self, cfg: ActiveTestConfig):
         self.cfg = cfg
         self.n = int(cfg.window_frames)
         self.reset()
