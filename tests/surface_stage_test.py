@@ -124,3 +124,66 @@ def test_twice_slower_actuators_are_no_failure():
 
     g, st1 = _slow_actuators_flight(MonitorConfig(tau_max_factor=1.0))
     assert len(st1.monitor.failures) >= 1
+
+
+def _hands_off(trim, t0):
+    return PilotInput()
+
+
+def test_active_test_declares_a_dormant_stuck_elevon():
+    """The left inner elevon stuck where it is while its command stays there (hands off): with the
+    active test (docs/faults.md §2b) declared stuck within 0.5 s, nothing else declared; without
+    it not declared at all (the control)."""
+    fault = Fault("elevon-left-inner", "stuck", time_s=1.0)
+    st = SurfaceStage([fault], test_signal=True)
+    f = fly(IC, "lq", _hands_off, 3.0, surface_stage=st)
+    d = st.detections()[0]
+    assert d.detected_s is not None and 0.0 < d.detected_s <= 0.5 and d.declared_kind == "stuck", d
+    assert st.false_alarms == 0 and [e.surface for e in f.events] == ["elevon-left-inner"]
+    st0 = SurfaceStage([fault])
+    fly(IC, "lq", _hands_off, 3.0, surface_stage=st0)
+    assert st0.detections()[0].detected_s is None
+
+
+def test_active_test_flies_full_stick_without_alarm_or_disturbance():
+    """Healthy, full aft 2–5 s: no failure declared with the test signal, the per-surface mode flies
+    (today's mix + the test signal) and γ, θ and the bank stay within 0.02° / 0.02° / 0.05° of the
+    same flight without it (the test signal's net moments are zero to first order)."""
+    st = _Logged((), test_signal=True)
+    f = fly(IC, "lq", _pull, 8.0, surface_stage=st)
+    g = fly(IC, "lq", _pull, 8.0)
+    assert st.events == [] and st.false_alarms == 0
+    log = np.array(st.log)
+    assert np.all(log[5:, 8] == 1.0)
+    # the surfaces do move with the test signal: the two canard commands differ
+    assert np.max(np.abs(log[:, 1] - log[:, 2])) > 0.15
+    for k, tol in (("gamma_rad", 0.02), ("theta_rad", 0.02), ("phi_rad", 0.05)):
+        assert np.max(np.abs(np.degrees(f.record[k] - g.record[k]))) < tol, k
+
+
+def test_canard_asymmetry_trim_cancels_roll_and_yaw():
+    """lateral_trim_matrix against the build-up twin itself: the canards 5° apart with the trim's
+    aileron (left elevons +, right −) and rudder leave < 5 % of the asymmetry's Cl and Cn."""
+    from dlc.airframe import aero
+    from dlc.airframe.build import Airframe
+    from dlc.surface_stage import lateral_trim_matrix
+
+    (ka_l, ka_r), (kr_l, kr_r) = lateral_trim_matrix()
+    rho, v = 1.156, 0.28 * 338.4
+    zc = Airframe().ref_offset_m[2]
+
+    def lat(cl_deg, cr_deg, ail_deg, rud_deg):
+        inp = {"altitude_m": 600.0, "mach": 0.28, "V_mps": v, "qbar_Pa": 0.5 * rho * v * v, "alpha_deg": 6.6,
+               "beta_deg": 0.0, "p_radps": 0.0, "q_radps": 0.0, "r_radps": 0.0, "rudder_deg": rud_deg,
+               "le_flap_deg": 0.0, "gear_down": 0, "capture_ratio": 0.245, "alpha_dot_radps": 0.0,
+               "beta_dot_radps": 0.0, "nz_g": 1.0, "q_dot_radps2": 0.0, "left_canard_deg": cl_deg,
+               "right_canard_deg": cr_deg, "left_inner_elevon_deg": 1.5 + ail_deg, "left_outer_elevon_deg": 1.5 + ail_deg,
+               "right_inner_elevon_deg": 1.5 - ail_deg, "right_outer_elevon_deg": 1.5 - ail_deg}
+        c = aero.coefficients(inp)
+        return np.array([c["Cl"] + zc * c["CC"] / aero.B_REF_M, c["Cn"]])
+
+    base = lat(2.0, 2.0, 0.0, 0.0)
+    for cl_, cr_ in ((2.0, 7.0), (4.5, -0.5)):
+        untrimmed = lat(cl_, cr_, 0.0, 0.0) - base
+        trimmed = lat(cl_, cr_, ka_l * cl_ + ka_r * cr_, kr_l * cl_ + kr_r * cr_) - base
+        assert np.all(np.abs(trimmed) < 0.05 * np.abs(untrimmed)), (untrimmed, trimmed)
