@@ -348,9 +348,9 @@ class ActiveTestConfig:
     Attributes
     ----------
     frequency_hz : test frequency [Hz], [1, 10]; 4 Hz: one period in ``window_frames``
-        = 30 frames (0.25 s), below the actuator corner 1/(2πτ) = 3.2 Hz … 1.6 Hz (2τ) by
-        little so the surfaces still move 62 % (τ) / 37 % (2τ) of the command, above the
-        aircraft's rigid-body modes (short period ≈ 0.5 Hz, Dutch roll ≈ 0.3 Hz)
+        = 30 frames (0.25 s), above the actuator corner 1/(2πτ) = 3.2 Hz (2τ: 1.6 Hz) by
+        little so the surfaces still move 62 % (τ) / 37 % (2τ) of the command, well above the
+        aircraft's rigid-body modes (the short period near 3 rad/s)
     canard_amplitude_deg : test amplitude of each canard command [deg], [0, 1] (antisymmetric)
     elevon_amplitude_deg : symmetric test amplitude of the outer elevon commands [deg], [0, 1]
         (the inner ones oppose them by the ratio that cancels Cm and CL)

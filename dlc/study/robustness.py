@@ -19,11 +19,13 @@ perturbed one; :mod:`dlc.study.perturb`):
   +5°, floating, and running away to its upper stop; both left elevons stuck (the
   issue's case).
 
-Fault case names contain ``stuck``, ``floating`` or ``runaway``; the severe case
-``severe``. The table (:func:`summarize`): per case and law ``n``, ``departed``,
+Every case flies the active actuator test while DLC flies (``[aircraft] surface_test_signal``,
+docs/faults.md §2b: a null-space 4 Hz test signal and a lock-in check per surface, so a surface
+stuck where its command stays is declared too). Fault case names contain ``stuck``,
+``floating`` or ``runaway``; the severe case ``severe``. The table (:func:`summarize`): per case and law ``n``, ``departed``,
 ``departures`` (runs stopped by the divergence guard), ``on_runway_pct``, touchdown
 scatter, ``max_bank_deg`` (airborne), ``bank_after_fault_deg`` (from 5 s after the fault),
-``detected_s`` (slowest detection), ``reverted`` (runs), ``false_alarms`` (sum) and
+``detected_s`` (slowest detection, from the fault's injection), ``reverted`` (runs), ``false_alarms`` (sum) and
 ``canard_on_stop_s`` (longest time on a canard stop, worst run).
 """
 
