@@ -40,7 +40,7 @@ from dataclasses import dataclass, replace
 from dlc import properties as P
 from dlc.faults import Fault, FaultInjector
 from dlc.laws.allocation import SURFACES as SIX, AllocationConfig, ControlAllocator
-from dlc.laws.monitor import SURFACES as SEVEN, MonitorConfig, SurfaceMonitor
+from dlc.laws.monitor import SURFACES as SEVEN, MonitorConfig, SurfaceMonitor, ActiveTestSignal, ActiveTestConfig
 from dlc.laws.reversion import PITCH_ROLL, FaultEvent, ReversionConfig, ReversionPolicy
 
 _DEG = math.pi / 180.0
@@ -91,11 +91,25 @@ class SurfaceStage:
         continuing (``ReversionConfig(revert_on_canard=False)`` unless ``reversion_config``
         is given). Measured on the approach it diverges (docs/faults.md §8): the DLC laws
         need the canard; the default reverts on a canard failure (docs/faults.md §5).
+    test_signal : a :class:`dlc.laws.monitor.ActiveTestConfig` (or True: the default one)
+        switches on the active test (docs/faults.md §2b): while DLC flies, a small
+        null-space sinusoid on the six pitch/roll surfaces (then always per-surface
+        commands: today's mix plus the test signal) and a lock-in check per surface, so
+        a surface stuck where its command stays is declared too. None/False (default):
+        off, the FCS mixes as without the stage.
+    test_effectiveness : rows (Cm, CL, Cl, Cn) × 6 for the test signal's null space;
+        default :func:`test_effectiveness` (the approach point)
+    canard_asymmetry_trim : after a reversion with a canard failed (default True), the
+        rolling and yawing moments of the two canards' difference (the stuck one where it
+        stuck, the healthy one where the conventional law puts it) are cancelled by
+        aileron and rudder added to the lateral law's commands (feed-forward from the
+        measured canard positions, :func:`lateral_trim_matrix`; docs/faults.md §5)
     """
 
     def __init__(self, faults=(), *, effectiveness=None, accommodate: bool = True,
                  monitor_config: MonitorConfig | None = None, reversion_config: ReversionConfig | None = None,
-                 canard_pair: bool = False):
+                 canard_pair: bool = False, test_signal=None, test_effectiveness=None,
+                 canard_asymmetry_trim: bool = True):
         faults = list(faults or ())
         for f in faults:
             if not isinstance(f, Fault):
@@ -119,6 +133,16 @@ class SurfaceStage:
         #: ``fn(FaultEvent)`` called for every event as it happens (the pilot is told:
         #: :func:`dlc.flight.fly` adds the pilot's ``notify`` if it has one)
         self.listeners: list = []
+        if test_signal is True:
+            test_signal = ActiveTestConfig()
+        if test_signal is not None and test_signal is not False and not isinstance(test_signal, ActiveTestConfig):
+            raise ValueError(f"test_signal must be a ActiveTestConfig, True or None, got {test_signal!r}")
+        self.test_config = test_signal or None
+        self._test_E = test_effectiveness
+        self.test_signal: ActiveTestSignal | None = None
+        self._test_d = None
+        self.canard_asymmetry_trim = bool(canard_asymmetry_trim)
+        self._trim = None  # (kL, kR) rows: aileron, rudder [deg per deg of each canard] while trimming
 
     # ------------------------------------------------------------------ binding
     def bind(self, sim):
@@ -134,6 +158,8 @@ class SurfaceStage:
         self._set_six = tuple(s(P.EXT_SURFACE_CMD_DEG[n]) for n in SIX)
         self._set_per_surface = s(P.EXT_PER_SURFACE)
         self._set_pitch_engage = s(P.EXT_PITCH_ENGAGE)
+        self._lat_cmd = ((g(P.EXT_AILERON_CMD_DEG), s(P.EXT_AILERON_CMD_DEG)),
+                         (g(P.EXT_RUDDER_CMD_DEG), s(P.EXT_RUDDER_CMD_DEG)))
         self._fdm_run = sim.fdm.run
         return self._step
 
@@ -149,12 +175,18 @@ class SurfaceStage:
         self.allocating = False
         self.reverted = False
         self._revert_frames = 0
+        self._trim = None
         self.events = []
         self.injector = FaultInjector([replace(f, time_s=f.time_s + self.t0_s) for f in self.faults])
         self._watch = []
         #: surface → time its residual first exceeded the threshold (the fault became visible) [s]
         self.manifest_t_s: dict[str, float] = {}
         self._set_per_surface(0.0)
+        if self.test_config is not None:
+            if self._test_E is None:
+                self._test_E = test_effectiveness()
+            self.test_signal = ActiveTestSignal(self.test_config, self._test_E)
+        self._test_d = None
 
     # ------------------------------------------------------------------ the frame
     def _step(self) -> bool:
@@ -162,10 +194,20 @@ class SurfaceStage:
         if inj._next < len(inj.faults):
             for f in inj.apply(self.sim, self._get_t()):
                 self._watch.append(self.monitor.monitors[f.surface])
+        td = None
+        if self.test_signal is not None and not self._revert_frames and self._get_engage[0]() > 0.5 \
+                and self._get_engage[1]() > 0.5:
+            td = self.test_signal.next()
         if self._revert_frames:
             self._hand_back()
+            if self._trim is not None and self._get_engage[1]() > 0.5:
+                self._trim_lateral()
         elif self.allocating:
-            self._allocate()
+            self._allocate(td[0] if td is not None else None)
+        elif td is not None:
+            self._mix(td[0])
+        elif self._test_d is not None:  # the test stopped (DLC disengaged): the FCS mixes again
+            self._set_per_surface(0.0)
         ok = self._fdm_run()
         new = None
         for m, gc, gp in self._pairs:
@@ -173,6 +215,18 @@ class SurfaceStage:
             if f is not None:
                 new = [] if new is None else new
                 new.append(f)
+        if td is not None:
+            cfg = self.test_config
+            d, dq = td
+            for (m, _, _), di, dqi in zip(self._pairs, d, dq):  # the six pitch/roll surfaces (first in SEVEN)
+                f = m.test(0.0, di, dqi, cfg)
+                if f is not None:
+                    new = [] if new is None else new
+                    new.append(f)
+        elif self._test_d is not None:
+            for m, _, _ in self._pairs[:6]:
+                m.test_pause()
+        self._test_d = td
         if self._watch:  # injected, not yet visible: the first frame its residual crosses the threshold
             th = self.monitor.config.threshold_deg
             for m in [m for m in self._watch if abs(m.residual_deg) > th or m.failure is not None]:
@@ -209,6 +263,8 @@ class SurfaceStage:
             if ev.action == "revert" and not self.reverted:
                 self.reverted = True
                 self._revert_frames = 1  # hold the commands this frame, hand back on the next
+                if self.canard_asymmetry_trim and any(n in self.monitor.failures for n in _CANARDS):
+                    self._trim = lateral_trim_matrix()
 
     def _start_allocation(self) -> None:
         if self.allocator is None:
@@ -219,7 +275,15 @@ class SurfaceStage:
         self.allocator.reset({n: gp() * _DEG for n, gp in zip(SIX, self._get_pos6)})
         self.allocating = True
 
-    def _allocate(self) -> None:
+    def _mix(self, d) -> None:
+        """Today's mix (docs/fcs.md §1) plus the test signal, per surface (the actuators clamp the travel)."""
+        c, e, a = (g() for g in self._get_ext)
+        u = (c, c, e + a, e + a, e - a, e - a)
+        for s, ui, di in zip(self._set_six, u, d):
+            s(ui + di)
+        self._set_per_surface(1.0)
+
+    def _allocate(self, d=None) -> None:
         c, e, a = (g() * _DEG for g in self._get_ext)
         failed = self.monitor.failed_positions_rad()
         if self.canard_pair:
@@ -228,9 +292,22 @@ class SurfaceStage:
                 for n in _CANARDS:
                     failed.setdefault(n, failed[fc[0]])
         u = self.allocator.allocate(c, e, a, failed=failed)
-        for n, s in zip(SIX, self._set_six):
-            s(u[n] / _DEG)
+        if d is None:
+            for n, s in zip(SIX, self._set_six):
+                s(u[n] / _DEG)
+        else:  # the test signal on the healthy surfaces (their monitors keep testing them)
+            for n, s, di in zip(SIX, self._set_six, d):
+                s(u[n] / _DEG + (0.0 if n in failed else di))
         self._set_per_surface(1.0)
+
+    def _trim_lateral(self) -> None:
+        """Aileron and rudder that cancel the canards' asymmetric Cl and Cn (added to the lateral
+        law's commands of this frame, which the simulator writes every frame)."""
+        pl, pr = self._get_pos6[0](), self._get_pos6[1]()
+        (ka_l, ka_r), (kr_l, kr_r) = self._trim
+        (ga, sa), (gr, sr) = self._lat_cmd
+        sa(ga() + ka_l * pl + ka_r * pr)
+        sr(gr() + kr_l * pl + kr_r * pr)
 
     def _hand_back(self) -> None:
         # the conventional law takes the pitch axis; the FCS fader starts it at the surfaces
@@ -272,6 +349,34 @@ class SurfaceStage:
 
 
 _B_CACHE: list = []
+_T_CACHE: list = []
+
+
+def lateral_trim_matrix():
+    """((aileron per left canard, per right canard), (rudder per left, per right)) [deg/deg]:
+    the aileron (left elevons +δa, right −δa) and rudder that cancel the canards' Cl and Cn
+    at the approach point (the symmetric part of the canards makes none)."""
+    if not _T_CACHE:
+        import numpy as np
+
+        from dlc.airframe.effectiveness import rudder_effectiveness
+
+        E = np.asarray(test_effectiveness())
+        a = E[2:4, 2] + E[2:4, 3] - E[2:4, 4] - E[2:4, 5]  # (Cl, Cn) per rad of aileron
+        M = np.column_stack([a, rudder_effectiveness()])
+        K = -np.linalg.solve(M, E[2:4, 0:2])  # rows aileron, rudder; columns left, right canard
+        _T_CACHE.append(((float(K[0, 0]), float(K[0, 1])), (float(K[1, 0]), float(K[1, 1]))))
+    return _T_CACHE[0]
+_E_CACHE: list = []
+
+
+def test_effectiveness():
+    """(Cm, CL, Cl, Cn) × 6 at the approach point (``surface_effectiveness(yaw=True)``), cached."""
+    if not _E_CACHE:
+        from dlc.airframe.effectiveness import surface_effectiveness
+
+        _E_CACHE.append(surface_effectiveness(yaw=True))
+    return _E_CACHE[0]
 
 
 def default_effectiveness():

@@ -19,11 +19,13 @@ perturbed one; :mod:`dlc.study.perturb`):
   +5°, floating, and running away to its upper stop; both left elevons stuck (the
   issue's case).
 
-Fault case names contain ``stuck``, ``floating`` or ``runaway``; the severe case
-``severe``. The table (:func:`summarize`): per case and law ``n``, ``departed``,
+Every case flies the active actuator test while DLC flies (``[aircraft] surface_test_signal``,
+docs/faults.md §2b: a null-space 4 Hz test signal and a lock-in check per surface, so a surface
+stuck where its command stays is declared too). Fault case names contain ``stuck``,
+``floating`` or ``runaway``; the severe case ``severe``. The table (:func:`summarize`): per case and law ``n``, ``departed``,
 ``departures`` (runs stopped by the divergence guard), ``on_runway_pct``, touchdown
 scatter, ``max_bank_deg`` (airborne), ``bank_after_fault_deg`` (from 5 s after the fault),
-``detected_s`` (slowest detection), ``reverted`` (runs), ``false_alarms`` (sum) and
+``detected_s`` (slowest detection, from the fault's injection), ``reverted`` (runs), ``false_alarms`` (sum) and
 ``canard_on_stop_s`` (longest time on a canard stop, worst run).
 """
 
@@ -74,7 +76,8 @@ def cases(quick: bool = False) -> list[Case]:
     """The campaign's cases (``quick``: the six stuck surfaces, one floating, severe turbulence)."""
     b = _base()
     nominal = DesignSection(model="nominal")
-    b = replace(b, design=nominal)
+    # every case flies the active actuator test (docs/faults.md §2b) while DLC flies
+    b = replace(b, design=nominal, aircraft=AircraftSection(surface_test_signal=True))
 
     def mk(name, group, **kw):
         return Case(name, group, replace(b, name=name, **kw))
@@ -83,7 +86,7 @@ def cases(quick: bool = False) -> list[Case]:
         return replace(b.initial, **kw)
 
     def ac(**kw):
-        return AircraftSection(**kw)
+        return replace(b.aircraft, **kw)
 
     def fault(surface, kind, **kw):
         return (Fault(surface, kind, time_s=FAULT_TIME_S, **kw),)
