@@ -419,7 +419,13 @@ class Simulator:
         """Put ``stage`` (a :class:`dlc.surface_stage.SurfaceStage`: fault injection,
         actuator monitor, allocation, reversion) around the JSBSim step, after the merged
         commands are written (None: the bare ``fdm.run()``). The one hook of the surface
-        stage in the loop: ``stage.bind(self)`` returns the step that replaces ``fdm.run``."""
+        stage in the loop: ``stage.bind(self)`` returns the step that replaces ``fdm.run``.
+        The stage it replaces is released first (its per-surface command mode off), so that
+        the next ``run_ic`` does not start from the last flight's per-surface commands."""
+        old = getattr(self, "_stage", None)
+        if old is not None and old is not stage and callable(getattr(old, "release", None)):
+            old.release()
+        self._stage = stage
         self._run = self.fdm.run if stage is None else stage.bind(self)
 
     def _preengage(self, laws, truth: Measurement, sensors) -> Measurement:

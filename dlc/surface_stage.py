@@ -95,8 +95,9 @@ class SurfaceStage:
         switches on the active test (docs/faults.md §2b): while DLC flies, a small
         null-space sinusoid on the six pitch/roll surfaces (then always per-surface
         commands: today's mix plus the test signal) and a lock-in check per surface, so
-        a surface stuck where its command stays is declared too. None/False (default):
-        off, the FCS mixes as without the stage.
+        a surface stuck where its command stays is declared too (default: on, the
+        default :class:`~dlc.laws.monitor.ActiveTestConfig`). None/False: off, the FCS
+        mixes as without the stage.
     test_effectiveness : rows (Cm, CL, Cl, Cn) × 6 for the test signal's null space;
         default :func:`test_effectiveness` (the approach point)
     canard_asymmetry_trim : after a reversion with a canard failed (default True), the
@@ -108,7 +109,7 @@ class SurfaceStage:
 
     def __init__(self, faults=(), *, effectiveness=None, accommodate: bool = True,
                  monitor_config: MonitorConfig | None = None, reversion_config: ReversionConfig | None = None,
-                 canard_pair: bool = False, test_signal=None, test_effectiveness=None,
+                 canard_pair: bool = False, test_signal=True, test_effectiveness=None,
                  canard_asymmetry_trim: bool = True):
         faults = list(faults or ())
         for f in faults:
@@ -162,6 +163,13 @@ class SurfaceStage:
                          (g(P.EXT_RUDDER_CMD_DEG), s(P.EXT_RUDDER_CMD_DEG)))
         self._fdm_run = sim.fdm.run
         return self._step
+
+    def release(self) -> None:
+        """Unbind from the simulator: the FCS mixes again (per-surface command mode off)."""
+        if self.sim is not None:
+            self._set_per_surface(0.0)
+            self.test_signal = None
+        self.sim = None
 
     def start(self, t0_s: float) -> None:
         """Start of the flight (after the trim, laws set): monitor on the measured

@@ -140,7 +140,7 @@ def test_active_test_declares_a_dormant_stuck_elevon():
     d = st.detections()[0]
     assert d.detected_s is not None and 0.0 < d.detected_s <= 0.5 and d.declared_kind == "stuck", d
     assert st.false_alarms == 0 and [e.surface for e in f.events] == ["elevon-left-inner"]
-    st0 = SurfaceStage([fault])
+    st0 = SurfaceStage([fault], test_signal=None)
     fly(IC, "lq", _hands_off, 3.0, surface_stage=st0)
     assert st0.detections()[0].detected_s is None
 

@@ -230,14 +230,14 @@ class AircraftSection:
     cm_alpha_scale : factor on the pitch stiffness Cm_α (about the c.g., approach point), 0.5 … 1.5
     actuator_tau_scale : factor on the actuator time constant (0.05 s) of every surface, 0.5 … 4
     surface_test_signal : the active built-in test of the pitch/roll actuators while DLC flies
-        (docs/faults.md §2b; ``dlc.surface_stage.SurfaceStage(test_signal=True)``); off by default
+        (docs/faults.md §2b; ``dlc.surface_stage.SurfaceStage(test_signal=True)``); on by default, ``false`` switches it off
     """
 
     cg_shift_mac_pct: float = field(default=0.0, metadata=_rng(-5.0, 5.0))
     cm_scale: float = field(default=1.0, metadata=_rng(0.5, 1.5))
     cm_alpha_scale: float = field(default=1.0, metadata=_rng(0.5, 1.5))
     actuator_tau_scale: float = field(default=1.0, metadata=_rng(0.5, 4.0))
-    surface_test_signal: bool = False
+    surface_test_signal: bool = True
 
 
 @dataclass(frozen=True)
