@@ -156,6 +156,13 @@ class Record:
     def as_dict(self) -> dict[str, np.ndarray]:
         return dict(self._cols)
 
+    def with_columns(self, columns: dict) -> "Record":
+        """This record with ``columns`` added after its own (same length; an existing
+        name is replaced in place)."""
+        cols = dict(self._cols)
+        cols.update(columns)
+        return Record(cols)
+
     def header(self) -> list[str]:
         """CSV header names: the column name when it ends in a unit suffix,
         else ``"name [unit]"``."""
@@ -283,6 +290,92 @@ def make_record(rows, prow, crow, trow) -> Record:
             for j, k in enumerate(keys):
                 cols[k] = T[:, j].copy()
     return Record(cols)
+
+
+def _float(v) -> float:
+    try:
+        return float(v)
+    except (TypeError, ValueError, OverflowError):
+        return float("nan")
+
+
+def _float_rows(values: list) -> np.ndarray:
+    """``values`` (equal-length tuples) as a float array; a value that is no number gives NaN
+    (as ``float(v)`` per value with NaN on failure)."""
+    try:
+        return np.array(values, dtype=float)
+    except (TypeError, ValueError, OverflowError):
+        return np.array([[_float(v) for v in row] for row in values], dtype=float)
+
+
+def telemetry_state(held: dict, log) -> dict:
+    """The telemetry held after the updates ``log`` (``(step, columns, values)`` tuples, in
+    order) on top of ``held`` (column → float); a new dict, columns in order of first
+    appearance, each with the value of the last update that had it."""
+    out = dict(held)
+    latest: dict = {}  # columns tuple → (last log position, its values)
+    last = None
+    for pos, (_k, cols, _vals) in enumerate(log):
+        if cols is not last:
+            if cols not in latest:
+                for c in cols:
+                    out.setdefault(c, float("nan"))
+            last = cols
+        latest[cols] = pos
+    for cols, pos in sorted(latest.items(), key=lambda kv: kv[1]):
+        for c, v in zip(cols, log[pos][2]):
+            out[c] = _float(v)
+    return out
+
+
+def telemetry_columns(n: int, k0: int, held: dict, log, taken=()) -> dict[str, np.ndarray]:
+    """The telemetry columns of ``n`` record rows (row ``r`` = loop step ``k0 + r``, its value
+    after the updates of that step), forward-filled from the updates ``log`` (``(step,
+    columns, values)`` tuples in order, as :class:`dlc.sim.Simulator` logs them) on top of
+    ``held`` (column → float before the first row); NaN before a column's first value;
+    columns in order of first appearance, none of ``taken``. The same columns as the rows
+    of dicts :func:`make_record` takes (``tests/record_test.py`` compares the two)."""
+    order = dict.fromkeys(held)
+    groups: dict = {}  # columns tuple → (steps, values, log positions)
+    last = None
+    for pos, (k, cols, vals) in enumerate(log):
+        if cols is not last:
+            g = groups.get(cols)
+            if g is None:
+                g = groups[cols] = ([], [], [])
+                for c in cols:
+                    order.setdefault(c)
+            last = cols
+            steps, values, where = g
+        steps.append(k)
+        values.append(vals)
+        where.append(pos)
+    parts: dict = {c: [] for c in order}
+    for cols, (steps, values, where) in groups.items():
+        r = np.asarray(steps, dtype=np.int64) - k0
+        V = _float_rows(values).reshape(len(values), len(cols))
+        for j, c in enumerate(cols):
+            parts[c].append((r, V[:, j], where))
+    rows = np.arange(n)
+    out: dict[str, np.ndarray] = {}
+    skip = set(taken)
+    for c in order:
+        if c in skip:
+            continue
+        col = np.full(n, held.get(c, np.nan), dtype=float)
+        ps = parts[c]
+        if ps:
+            if len(ps) == 1:
+                r, v = ps[0][0], ps[0][1]
+            else:  # a column written under several key sets: its updates in logged order
+                o = np.argsort(np.concatenate([p[2] for p in ps]), kind="stable")
+                r = np.concatenate([p[0] for p in ps])[o]
+                v = np.concatenate([p[1] for p in ps])[o]
+            i = np.searchsorted(r, rows, side="right") - 1
+            has = i >= 0
+            col[has] = v[i[has]]
+        out[c] = col
+    return out
 
 
 def with_sensed(rec: Record, sensed: list) -> Record:

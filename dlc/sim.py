@@ -34,7 +34,7 @@ from dlc.command_check import CMD_LIMIT, CommandError, bad_command  # noqa: F401
 from dlc.pilot.inceptors import LivePilotGuard, PilotInputError, PilotInputWarning, check_pilot  # noqa: F401
 from dlc.record import (  # noqa: F401 - re-exported
     CMD_COLUMNS, CMD_FIELDS, MEAS_FIELDS, PILOT_COLUMNS, PILOT_FIELDS, Record, column_unit, make_measurement,
-    make_record, with_sensed,
+    make_record, telemetry_columns, telemetry_state, with_sensed,
 )
 
 #: base step of the loop [s]
@@ -139,8 +139,11 @@ class Simulator:
         #: :attr:`pilot_invalid`, :attr:`pilot_invalid_count`, :attr:`pilot_clipped_count`
         self._pilot_guard = LivePilotGuard()
         self._pilot_dirty = True
-        self._telemetry: dict[str, float] = {}
+        self._telemetry: dict[str, float] = {}  # the held telemetry before the updates in _tlog
         self._telemetry_keys: list[list[tuple[str, str]]] = []
+        self._telemetry_ks: list[tuple] = []  # per law: its last key tuple ...
+        self._telemetry_cols: list[tuple] = []  # ... and the columns of those keys
+        self._tlog: list[tuple] = []  # telemetry updates (step index, columns, values)
         self._step_index = 0
         self._pilot: PilotInput | Callable = PilotInput()
         self._pilot_throttle = False
@@ -329,6 +332,7 @@ class Simulator:
         next step.
         """
         self.throttle_hold_norm = float(trim.throttle_norm)
+        self._fold_telemetry()  # the logged updates carry step indices: fold before they restart
         self._held = [_NONE5 for _ in self.laws]
         self._merged = _NONE5
         self._merged_rec = _NAN5
@@ -396,6 +400,9 @@ class Simulator:
         self._pilot_dirty = True
         self._telemetry = {}
         self._telemetry_keys = [[] for _ in laws]
+        self._telemetry_ks = [None for _ in laws]
+        self._telemetry_cols = [() for _ in laws]
+        self._tlog = []
         self._step_index = 0
         if not laws:
             self._set_engage(False, False, False)
@@ -520,6 +527,7 @@ class Simulator:
         k = self._step_index
         changed = False
         held = self._held
+        tks, tcols, tlog_append = self._telemetry_ks, self._telemetry_cols, self._tlog.append
         for i, law, period, tel in self._schedule:
             if k % period:
                 continue
@@ -537,8 +545,13 @@ class Simulator:
             if t != held[i]:
                 held[i] = t
                 changed = True
-            if tel is not None:
-                self._record_telemetry(i, law, tel())
+            if tel is not None:  # log (step, columns, values); make_record forward-fills
+                d = tel()
+                if d:
+                    ks = tuple(d)
+                    if ks != tks[i]:
+                        self._telemetry_columns_of(i, law, d, ks)
+                    tlog_append((k, tcols[i], tuple(d.values())))
         if changed:
             if len(held) == 1:
                 m = held[0]
@@ -564,22 +577,41 @@ class Simulator:
         return Commands(*self._merged)
 
     def _record_telemetry(self, i, law, d) -> None:
+        """Log one telemetry update of law ``i`` (what :meth:`_laws_update` does inline)."""
         if not d:
             return
+        ks = tuple(d)
+        if ks != self._telemetry_ks[i]:
+            self._telemetry_columns_of(i, law, d, ks)
+        self._tlog.append((self._step_index, self._telemetry_cols[i], tuple(d.values())))
+
+    def _telemetry_columns_of(self, i, law, d, ks) -> None:
+        """The record columns of law ``i``'s telemetry keys ``ks`` (when its key tuple
+        changed): the keys, renamed ``"<law name>.<key>"`` where they clash with another
+        column; kept while the law's key set stays the same."""
         keys = self._telemetry_keys[i]
         if len(keys) != len(d) or any(k not in d for k, _ in keys):
             taken = set(MEAS_FIELDS) | set(PILOT_COLUMNS) | set(CMD_COLUMNS)
-            for j, ks in enumerate(self._telemetry_keys):
+            for j, kj in enumerate(self._telemetry_keys):
                 if j != i:
-                    taken |= {c for _, c in ks}
+                    taken |= {c for _, c in kj}
             keys[:] = [(k, k if k not in taken else f"{law.name}.{k}") for k in d]
-        tm = dict(self._telemetry)  # a new dict per update: the run loop records references
-        self._telemetry = tm
-        for k, col in keys:
-            try:
-                tm[col] = float(d[k])
-            except (TypeError, ValueError):
-                tm[col] = float("nan")
+        col = dict(keys)
+        self._telemetry_ks[i] = ks
+        self._telemetry_cols[i] = tuple(col[k] for k in ks)
+
+    def _fold_telemetry(self) -> dict:
+        """Fold the logged telemetry updates into the held values (column → float) and
+        clear the log; returns the held values (:attr:`telemetry`)."""
+        if self._tlog:
+            self._telemetry = telemetry_state(self._telemetry, self._tlog)
+            self._tlog = []
+        return self._telemetry
+
+    @property
+    def telemetry(self) -> dict:
+        """The laws' telemetry held now (column → float, as the next record row has it)."""
+        return dict(self._fold_telemetry())
 
     def _write_outputs(self, pilot: PilotInput) -> None:
         canard, elevator, aileron, rudder, throttle = self._merged
@@ -620,6 +652,8 @@ class Simulator:
         self._write_outputs(pilot)
         self._run()
         self._step_index += 1
+        if len(self._tlog) > 4096:  # stepping outside run(): keep the log short
+            self._fold_telemetry()
         return meas
 
     def run(self, duration_s: float, stop: Callable[[Measurement], bool] | None = None,
@@ -645,8 +679,7 @@ class Simulator:
         rows: list = []
         prow: list = []
         crow: list = []
-        trow: list = []
-        app, papp, capp, tapp = rows.append, prow.append, crow.append, trow.append
+        app, papp, capp = rows.append, prow.append, crow.append
         mv = self._meas_values
         pnow = self._pilot_now
         fixed = self._pilot if isinstance(self._pilot, PilotInput) else None
@@ -675,6 +708,7 @@ class Simulator:
                 lu_truth(m, p)
         isfinite = math.isfinite
         last_pilot, ptuple = None, None
+        tel0 = self._fold_telemetry() if has_tel else None  # held before this run
         k0 = self._step_index
         for i in range(n):
             vals = mv()
@@ -689,13 +723,9 @@ class Simulator:
                 if recording_sensed:
                     sapp(sensors(meas) if sensors is not None else meas)
                 capp(self._merged_rec)
-                if has_tel:
-                    tapp(self._telemetry)
                 break
             if has_laws:
                 lu(meas, pilot)
-                if has_tel:
-                    tapp(self._telemetry)
             elif recording_sensed:
                 sapp(sensors(meas) if sensors is not None else meas)
             capp(self._merged_rec)
@@ -704,7 +734,11 @@ class Simulator:
             self._step_index += 1
             if not i % check_every and not isfinite(vals[1] + vals[11] + vals[15]):
                 raise SimulationError(f"non-finite state at t = {vals[0]:.4f} s (alpha, speed or altitude)")
-        rec = make_record(rows, prow, crow, trow)
+        rec = make_record(rows, prow, crow, [])
+        if has_tel:
+            tlog, self._tlog = self._tlog, []
+            rec = rec.with_columns(telemetry_columns(len(rows), k0, tel0, tlog, taken=rec.keys()))
+            self._telemetry = telemetry_state(tel0, tlog)
         if srow and len(srow) == len(rec):
             rec = with_sensed(rec, srow)
         return rec

@@ -354,3 +354,91 @@ def test_jsbsim_messages_never_reach_stdout(capfd):
     out, err = capfd.readouterr()
     assert out == ""
     assert err.count("\n") <= 3  # rate-limited warnings
+
+
+def _old_recording(events, n_laws, names, k0, n_rows, held0):
+    """The recording before the update log (reference): a new dict per telemetry update,
+    one dict reference per record row, columns by first appearance (dlc.sim before issue 10's
+    per-law log). ``events``: (step, law index, telemetry dict) in call order."""
+    from dlc.record import CMD_COLUMNS, MEAS_FIELDS, PILOT_COLUMNS
+
+    keys_of = [[] for _ in range(n_laws)]
+    tm = dict(held0)
+    by_step: dict = {}
+    for k, i, d in events:
+        if not d:
+            continue
+        keys = keys_of[i]
+        if len(keys) != len(d) or any(kk not in d for kk, _ in keys):
+            taken = set(MEAS_FIELDS) | set(PILOT_COLUMNS) | set(CMD_COLUMNS)
+            for j, ks in enumerate(keys_of):
+                if j != i:
+                    taken |= {c for _, c in ks}
+            keys[:] = [(kk, kk if kk not in taken else f"{names[i]}.{kk}") for kk in d]
+        tm = dict(tm)
+        for kk, col in keys:
+            try:
+                tm[col] = float(d[kk])
+            except (TypeError, ValueError):
+                tm[col] = float("nan")
+        by_step[k] = tm
+    rows, cur = [], dict(held0)
+    for r in range(n_rows):
+        cur = by_step.get(k0 + r, cur)
+        rows.append(cur)
+    order = {}
+    for d in rows:
+        for c in d:
+            order.setdefault(c)
+    return {c: np.array([d.get(c, math.nan) for d in rows]) for c in order}, tm
+
+
+def test_telemetry_log_gives_the_columns_of_the_dict_per_row_recording(trimmed):
+    """Changing key sets (added, dropped, reordered keys), clashes with a Measurement field
+    and with another law, non-numbers (None, a string, bool, int, numpy float32), two runs
+    (the held values carry over) and a stop: every telemetry column equals the old
+    dict-per-row recording, bit for bit."""
+    sim, tp = trimmed
+    events = []
+
+    class A(Stabilizer):
+        def telemetry(self):
+            n = len(self.calls)
+            d = {"a_x": 0.5 * n, "shared": float(n)}
+            if n >= 10:
+                d["late"] = np.float32(n / 3.0)
+            if 20 <= n < 30:
+                del d["a_x"]
+            if n >= 30:
+                d = {"late": -n, "shared": True, "a_x": None}
+            events.append((sim._step_index, 0, dict(d)))
+            return d
+
+    class B(Stabilizer):
+        def telemetry(self):
+            n = len(self.calls)
+            d = {"alpha_rad": -1.0, "shared": "x" if n % 5 == 0 else 2.0 * n, "b_y": n}
+            if n == 7:
+                d = {}
+            events.append((sim._step_index, 1, dict(d)))
+            return d
+
+    laws = [A(tp, 120.0, "a"), B(tp, 40.0, "b", canard=False)]
+    sim.set_laws(laws)
+    held0 = {}
+    k0 = sim._step_index
+    rec1 = sim.run(0.2)
+    want1, held = _old_recording(events, 2, ["a", "b"], k0, len(rec1), held0)
+    events.clear()
+    k0 = sim._step_index
+    t0 = sim.time_s
+    rec2 = sim.run(1.0, stop=lambda m: m.t_s >= t0 + 0.3 - 1e-9)
+    assert len(rec2) == 37
+    want2, _ = _old_recording(events, 2, ["a", "b"], k0, len(rec2), held)
+    for rec, want in ((rec1, want1), (rec2, want2)):
+        tel = [c for c in rec.keys() if c in want]
+        assert tel == list(want) and rec.keys()[-len(want):] == list(want)
+        for c in want:
+            np.testing.assert_array_equal(rec[c], want[c], err_msg=c)
+    assert {"b.alpha_rad", "b.shared", "late", "a_x", "b_y"} <= set(want2)
+    assert np.isnan(rec2["a_x"][-1]) and rec2["shared"][-1] == 1.0 and sim.telemetry["late"] == rec2["late"][-1]
