@@ -388,3 +388,40 @@ def test_channel_specs_match_the_measured_white_noise_of_every_field():
         measured = np.std(np.diff(x)) / math.sqrt(2)
         assert measured == pytest.approx(math.sqrt(spec.white_variance), rel=0.08), name
         assert spec.delay_s == pytest.approx(spec.lag_s + 0.5 / spec.rate_hz)
+
+
+# -- the compiled step -----------------------------------------------------------
+
+_ALL_ON = sensor_config("degraded", {"alpha_vane": {"rate_hz": 120.0}, "ins": {"rate_hz": 120.0},
+                                     "radar_altimeter": {"max_height_m": 400.0},
+                                     "failures": [{"sensor": "pitot_static", "kind": "stuck", "time_s": 30.0}]})
+
+
+@pytest.mark.parametrize("cfg", [sensor_config("typical"), sensor_config("degraded"), _ALL_ON],
+                         ids=["typical", "degraded", "120Hz-stuck"])
+def test_compiled_step_equals_the_python_channels_bit_for_bit(cfg):
+    """Sensors.sense (one compiled step, dlc.sensors.kernel) against the Python channels
+    (Channel.sense per output) over 5000 steps of a varied truth: attitude across ±π, the
+    radar altimeter above its range, a NaN input, speeds below the vane and pitot
+    thresholds; 120 Hz units use more than a buffer of normals (refills). Every field
+    equal, NaN where NaN."""
+    def m(k):
+        return truth(t_s=k * DT, alpha_rad=0.1 + 0.2 * math.sin(k / 50.0), beta_rad=0.03 * math.cos(k / 30.0),
+                     q_radps=0.1 * math.sin(k / 9.0), r_radps=0.05 * math.cos(k / 7.0), p_radps=0.3 * math.sin(k / 5.0),
+                     phi_rad=math.pi * math.sin(k / 400.0), psi_rad=(0.01 * k) % (2 * math.pi),
+                     speed_mps=0.5 if 3000 <= k < 3010 else 70.0 + 5 * math.sin(k / 80.0),
+                     altitude_agl_m=math.nan if k == 1234 else 500.0 * (1 + math.sin(k / 700.0)),
+                     vertical_speed_mps=-3.5 + math.sin(k / 60.0), ground_speed_mps=0.05 if k == 77 else 68.0,
+                     nz_g=1.0 + 0.1 * math.sin(k / 11.0), weight_on_wheels=k % 2 == 0)
+
+    fast, ref = Sensors(cfg, seed=11), Sensors(cfg, seed=11)
+    fast.reset(m(0))
+    ref.reset(m(0))
+    fields = [f.name for f in dataclasses.fields(Measurement)]
+    for k in range(5000):
+        t = m(k)
+        a, b = fast.sense(t), ref._sense_python(t)
+        for f in fields:
+            x, y = getattr(a, f), getattr(b, f)
+            assert (x == y and type(x) is type(y)) or (x != x and y != y), (k, f, x, y)
+    assert fast._idx.max() < 4096 and k > 4096  # the 120 Hz noise streams were refilled

@@ -16,11 +16,14 @@ restarts every stream.
 
 from __future__ import annotations
 
+import copy
 import math
 
 import numpy as np
 
 from dlc.laws.base import Measurement
+from dlc.record import make_measurement as _make_measurement
+from dlc.sensors import kernel as _k
 from dlc.sensors.channel import Channel, lag_coefficient
 from dlc.sensors.config import LOOP_RATE_HZ, SENSED_FIELDS, SensorConfig
 
@@ -33,6 +36,10 @@ CHANNELS = ("alpha", "beta", "speed", "altitude", "theta", "phi", "psi", "p", "q
             "ground_speed", "cross_velocity", "vertical_speed", "nz", "height_agl")
 
 _NAN = math.nan
+#: standard normals per channel stream in the compiled step's buffers (refilled in place)
+BUFFER = 4096
+_sense_step = _k.sense_step
+_TRUTH = None  # attrgetter of the Measurement's float fields, in field order (set below)
 _SETTERS = tuple(Measurement.__dict__[n].__set__ for n in Measurement.__slots__)
 
 
@@ -142,6 +149,19 @@ class Sensors:
         self._stuck: dict[str, float] = {}
         self._fields = tuple(Measurement.__slots__)
         self._started = False
+        # the compiled step (dlc.sensors.kernel): parameters and state, pre-drawn normals, values
+        nc = len(CHANNELS)
+        self._C = np.zeros((nc, _k.N_COLUMNS))
+        for c, name in enumerate(CHANNELS):
+            h = ch[name]
+            self._C[c, :8] = (h.a, h.gain, h.noise_sd, h.quant, h.drift_phi, h.drift_c, float(h.wrap), h.divisor)
+        self._WN = np.zeros((2, nc, BUFFER))
+        self._idx = np.zeros((nc, 2), dtype=np.int64)
+        self._rngs: list = []
+        self._XO = np.zeros((2, len(self._fields)))
+        self._XO[1, :3] = (self._l_alpha, self._l_beta, self._ra_max)
+        self._O = self._XO[0]
+        self._ra_c = CHANNELS.index("height_agl")
 
     # ------------------------------------------------------------------
     def reset(self, truth: Measurement) -> None:
@@ -168,6 +188,47 @@ class Sensors:
         ch["vertical_speed"].reset(truth.vertical_speed_mps)
         ch["nz"].reset(truth.nz_g)
         ch["height_agl"].reset(truth.altitude_agl_m)
+        self._load_kernel_state()
+
+    def _load_kernel_state(self) -> None:
+        """Copy the channels' state after their reset (lag state, per-run bias, initial drift)
+        into the compiled step's arrays and pre-draw each stream's next normals: the values
+        the channel's own ``_Normals`` would give next (its unused block, then its Generator)."""
+        C, W, N = self._C, self._WN[0], self._WN[1]
+        self._idx[:] = 0
+        self._rngs = []
+        for c, name in enumerate(CHANNELS):
+            h = self.channels[name]
+            C[c, 8:] = (h.y, h.hold, h.left, h.drift, h.bias)
+            streams = []
+            for buf, nrm, used in ((W, h._drift_w, h.drift_c > 0.0),
+                                   (N, h._noise, h.noise_sd > 0.0 or (c == self._ra_c and self._ra_pct > 0.0))):
+                rest = nrm.buf[nrm.i:]
+                if not used:  # this stream is never drawn from
+                    buf[c] = 0.0
+                    streams.append(None)
+                    continue
+                # a copy of the stream where the channel's own would go on (the channel's is left
+                # as it is: Channel.sense stays usable as the reference)
+                rng = np.random.default_rng(nrm.seed) if nrm.rng is None else copy.deepcopy(nrm.rng)
+                k = len(rest)
+                buf[c, :k] = rest
+                buf[c, k:] = rng.standard_normal(BUFFER - k)
+                streams.append(rng)
+            self._rngs.append(streams)
+
+    def _refill(self) -> None:
+        """Move each nearly used-up buffer's unused normals to its front and draw the rest
+        from that stream's Generator (the stream goes on unchanged)."""
+        for c, (rw, rn) in enumerate(self._rngs):
+            for j, (buf, rng) in enumerate(((self._WN[0], rw), (self._WN[1], rn))):
+                i = int(self._idx[c, j])
+                if rng is None or i < BUFFER // 2:
+                    continue
+                k = BUFFER - i
+                buf[c, :k] = buf[c, i:].copy()
+                buf[c, k:] = rng.standard_normal(BUFFER - k)
+                self._idx[c, j] = 0
 
     def _vane_angles(self, m: Measurement) -> tuple[float, float]:
         """The local flow angles at the vanes: body air velocity from V, α, β
@@ -192,6 +253,22 @@ class Sensors:
             return truth
         if not self._started:
             self.reset(truth)
+        if self._ra_pct > 0.0:
+            self._C[self._ra_c, _k.NOISE_SD] = math.sqrt(self._ra_n0_sq + (self._ra_pct * truth.altitude_agl_m) ** 2)
+        if _sense_step(self._XO, self._C, self._WN, self._idx, *_TRUTH(truth)):
+            self._refill()
+        values = self._O.tolist()
+        values[25] = truth.weight_on_wheels
+        if self._failures:
+            self._apply_failures(truth.t_s, values)
+        return _make_measurement(values)
+
+    def _sense_python(self, truth: Measurement) -> Measurement:
+        """:meth:`sense` through the Python channels (the reference of the compiled step,
+        ``tests/sensors_test.py``; it advances the channels' own state and streams, not the
+        compiled step's: use one or the other for a run)."""
+        if self.exact:
+            return truth
         (s_alpha, s_beta, s_speed, s_alt, s_theta, s_phi, s_psi, s_p, s_q, s_r, s_gs, s_cross, s_vs, s_nz,
          s_agl) = self._sense
         alpha_v, beta_v = self._vane_angles(truth)
@@ -248,5 +325,8 @@ _EXPECTED_FIELDS = (
     "track_rad", "speed_mps", "ground_speed_mps", "mach", "qbar_pa", "altitude_m", "altitude_agl_m",
     "vertical_speed_mps", "north_m", "east_m", "nz_g", "alpha_trim_rad", "canard_rad", "elevator_rad",
     "throttle_norm", "weight_on_wheels")
+from operator import attrgetter as _attrgetter  # noqa: E402
+
+_TRUTH = _attrgetter(*_EXPECTED_FIELDS[:-1])  # the floats of a Measurement
 if tuple(Measurement.__slots__) != _EXPECTED_FIELDS or not set(SENSED_FIELDS) <= set(_EXPECTED_FIELDS):
     raise ImportError("dlc.laws.base.Measurement fields changed: update dlc.sensors.suite.Sensors.sense")
