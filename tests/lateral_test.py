@@ -121,3 +121,91 @@ def test_holds_ground_track_in_crosswind():
 
 def wrap_track(a):
     return np.arctan2(np.sin(a), np.cos(a))
+
+
+def _reference_update(law, meas, pilot):
+    """LateralLaw.update as it was written before the bound constants (issue 10): the
+    configuration read and the constants computed on every call (the reference)."""
+    from dlc.laws.base import Commands
+
+    cfg = law.config
+    chi_of = (lambda m: m.track_rad) if cfg.hold == "track" else (lambda m: m.psi_rad)
+    vals = (meas.p_radps, meas.r_radps, meas.phi_rad, meas.beta_rad, meas.alpha_rad, meas.speed_mps, chi_of(meas))
+    if not all(math.isfinite(v) for v in vals):
+        law.invalid_count += 1
+        return Commands(aileron_rad=float(law.aileron), rudder_rad=float(law.rudder))
+    stick = pilot.roll_stick if math.isfinite(pilot.roll_stick) else 0.0
+    stick = min(max(stick, -1.0), 1.0)
+    pmax = math.radians(cfg.roll_rate_max_dps)
+    phi = meas.phi_rad
+    if abs(stick) > cfg.stick_deadband:
+        law.mode = "roll"
+        p_cmd = stick * pmax
+    else:
+        if law.mode == "roll":
+            law.mode = "level"
+        if law.mode == "level":
+            law.phi_cmd = 0.0
+            if abs(math.degrees(phi)) < cfg.capture_bank_deg and abs(math.degrees(meas.p_radps)) < cfg.capture_rate_dps:
+                law.mode = "hold"
+                law.track_ref_rad = wrap_pi(chi_of(meas))
+        if law.mode == "hold":
+            err = wrap_pi(law.track_ref_rad - chi_of(meas))
+            bmax = math.radians(cfg.bank_max_deg)
+            law.phi_cmd = min(max(cfg.k_track_per_s * err, -bmax), bmax)
+        p_cmd = min(max(cfg.k_bank_per_s * (law.phi_cmd - phi), -pmax), pmax)
+    law.p_cmd = p_cmd
+    a = math.exp(-law.dt_s / 0.25)
+    law.p_ref = a * law.p_ref + (1 - a) * p_cmd
+    e_p = law.p_ref - meas.p_radps
+    u_p = cfg.groll * e_p - cfg.fg * p_cmd + law.roll_integral
+    bd = LateralLaw._beta_dot_est(meas)
+    aw = math.exp(-law.dt_s / 5.0)
+    law.wo_state = aw * law.wo_state + (1 - aw) * bd
+    bd_wo = bd - law.wo_state
+    pedal = pilot.pedal if math.isfinite(pilot.pedal) else 0.0
+    beta_cmd = -math.radians(cfg.pedal_beta_deg) * min(max(pedal, -1.0), 1.0)
+    u_b = cfg.gbeta * (beta_cmd - meas.beta_rad) - cfg.dgbeta * bd_wo + cfg.gari * u_p
+    amax, rmax = math.radians(cfg.aileron_max_deg), math.radians(cfg.rudder_max_deg)
+    law.aileron = min(max(0.5 * u_p, -amax), amax)
+    law.rudder = min(max(0.5 * u_b, -rmax), rmax)
+    if cfg.roll_integral_gain_per_s > 0.0 and not meas.weight_on_wheels and law.mode != "roll":
+        pushing = (0.5 * u_p >= amax and e_p > 0.0) or (0.5 * u_p <= -amax and e_p < 0.0)
+        if not pushing:
+            imax = 2.0 * math.radians(cfg.roll_integral_max_deg)
+            law.roll_integral = min(max(law.roll_integral + law.dt_s * cfg.roll_integral_gain_per_s * e_p, -imax), imax)
+    return Commands(aileron_rad=float(law.aileron), rudder_rad=float(law.rudder))
+
+
+@pytest.mark.parametrize("hold", ["track", "heading"])
+def test_update_equals_the_straightforward_law_bit_for_bit(hold):
+    """3000 updates of random states and inceptors (rolls, releases, captures, limits, the
+    aileron on its stop, weight on wheels, NaN/inf in the state and the inceptors, slow
+    speeds): commands, state and telemetry equal the straightforward implementation."""
+    from dlc.laws.base import Measurement
+
+    rng = np.random.default_rng(7)
+    cfg = LateralConfig(hold=hold, aileron_max_deg=5.0)
+    fast, ref = LateralLaw(cfg), LateralLaw(cfg)
+    names = [f.name for f in dataclasses.fields(Measurement)]
+    base = dict.fromkeys(names, 0.0) | {"speed_mps": 90.0, "alpha_rad": 0.1, "weight_on_wheels": False}
+    m0 = Measurement(**base)
+    fast.reset(m0)
+    ref.reset(m0)
+    special = [math.nan, math.inf, -math.inf]
+    modes = set()
+    for k in range(3000):
+        v = dict(base, p_radps=rng.normal(0, 0.3), r_radps=rng.normal(0, 0.1), phi_rad=rng.normal(0, 0.4) * (k % 300 < 150),
+                 beta_rad=rng.normal(0, 0.05), alpha_rad=rng.normal(0.1, 0.05), track_rad=rng.uniform(-4, 4),
+                 psi_rad=rng.uniform(-4, 4), speed_mps=rng.choice([0.5, 90.0, 95.0]), weight_on_wheels=bool(k % 97 == 0))
+        if k % 211 == 0:
+            v[rng.choice(["p_radps", "phi_rad", "speed_mps", "track_rad", "psi_rad"])] = rng.choice(special)
+        stick = rng.choice([0.0, 0.01, rng.normal(0, 0.5), 1.5, -2.0, math.nan]) if k % 40 < 20 else 0.0
+        pedal = rng.choice([0.0, rng.normal(0, 0.5), 3.0, math.inf])
+        m, pi = Measurement(**v), PilotInput(roll_stick=float(stick), pedal=float(pedal))
+        a, b = fast.update(m, pi), _reference_update(ref, m, pi)
+        assert a == b, k
+        assert fast.telemetry() == ref.telemetry() and fast.invalid_count == ref.invalid_count, k
+        assert (fast.mode, fast.wo_state, fast.p_ref) == (ref.mode, ref.wo_state, ref.p_ref), k
+        modes.add(fast.mode)
+    assert modes == {"roll", "level", "hold"} and fast.invalid_count > 5 and fast.roll_integral != 0.0

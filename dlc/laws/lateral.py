@@ -43,10 +43,14 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass
 
-from dlc.laws.base import Commands, Measurement, PilotInput, check_number, check_rate_hz
+from dlc.laws.base import Commands, Measurement, PilotInput, check_number, check_rate_hz, slots_constructor
 
 G_MPS2 = 9.80665
 HOLD_MODES = ("track", "heading")
+_MODE_CODE = {"roll": 0.0, "level": 1.0, "hold": 2.0}
+#: Commands(None, None, aileron, rudder, None) through its slots (hot path)
+_commands = slots_constructor(Commands)
+_sin, _cos, _atan2, _degrees = math.sin, math.cos, math.atan2, math.degrees
 
 
 def wrap_pi(a: float) -> float:
@@ -142,7 +146,21 @@ class LateralLaw:
         self.dt_s = 1.0 / self.rate_hz
         self.invalid_count = 0
         self._engaged = False
+        self._bind()
         self._zero()
+
+    def _bind(self) -> None:
+        """The per-update constants of :attr:`config` and the rate (the same floats the
+        update used to compute on every call)."""
+        cfg = self.config
+        a = math.exp(-self.dt_s / 0.25)
+        aw = math.exp(-self.dt_s / 5.0)
+        self._c = (cfg.hold == "track", cfg.stick_deadband, math.radians(cfg.roll_rate_max_dps),
+                   cfg.capture_bank_deg, cfg.capture_rate_dps, cfg.k_track_per_s, math.radians(cfg.bank_max_deg),
+                   cfg.k_bank_per_s, a, 1 - a, cfg.groll, cfg.fg, aw, 1 - aw, -math.radians(cfg.pedal_beta_deg),
+                   cfg.gbeta, cfg.dgbeta, cfg.gari, math.radians(cfg.aileron_max_deg),
+                   math.radians(cfg.rudder_max_deg), cfg.roll_integral_gain_per_s,
+                   2.0 * math.radians(cfg.roll_integral_max_deg), self.dt_s)
 
     def _zero(self):
         self.mode = "hold"
@@ -167,6 +185,7 @@ class LateralLaw:
 
     def reset(self, meas: Measurement) -> None:
         """Engage: hold the current track (wings level first if banked)."""
+        self._bind()
         self._zero()
         chi = self._chi(meas)
         if not math.isfinite(chi):
@@ -185,66 +204,79 @@ class LateralLaw:
     def update(self, meas: Measurement, pilot: PilotInput) -> Commands:
         if not self._engaged:
             self.reset(meas)
-        cfg = self.config
-        vals = (meas.p_radps, meas.r_radps, meas.phi_rad, meas.beta_rad, meas.alpha_rad, meas.speed_mps, self._chi(meas))
-        if not all(math.isfinite(v) for v in vals):
+        (track_hold, deadband, pmax, cap_bank, cap_rate, k_track, bmax, k_bank, a, a1, groll, fg, aw, aw1,
+         beta_per_pedal, gbeta, dgbeta, gari, amax, rmax, k_i, imax, dt) = self._c
+        p, r, phi, beta, alpha, V = (meas.p_radps, meas.r_radps, meas.phi_rad, meas.beta_rad, meas.alpha_rad,
+                                     meas.speed_mps)
+        chi = meas.track_rad if track_hold else meas.psi_rad
+        # all finite: x − x is 0 for a finite x, NaN for ±inf and NaN
+        if (p - p) + (r - r) + (phi - phi) + (beta - beta) + (alpha - alpha) + (V - V) + (chi - chi) != 0.0:
             self.invalid_count += 1
             return self._commands()
-        stick = pilot.roll_stick if math.isfinite(pilot.roll_stick) else 0.0
-        stick = min(max(stick, -1.0), 1.0)
-        pmax = math.radians(cfg.roll_rate_max_dps)
-        phi = meas.phi_rad
-        if abs(stick) > cfg.stick_deadband:
+        stick = pilot.roll_stick
+        if stick - stick != 0.0:
+            stick = 0.0
+        stick = -1.0 if -1.0 > stick else stick  # min(max(stick, -1), 1)
+        stick = 1.0 if 1.0 < stick else stick
+        if abs(stick) > deadband:
             self.mode = "roll"
             p_cmd = stick * pmax
         else:
-            if self.mode == "roll":
-                self.mode = "level"
-            if self.mode == "level":
+            mode = self.mode
+            if mode == "roll":
+                mode = self.mode = "level"
+            if mode == "level":
                 self.phi_cmd = 0.0
-                if abs(math.degrees(phi)) < cfg.capture_bank_deg and abs(math.degrees(meas.p_radps)) < cfg.capture_rate_dps:
-                    self.mode = "hold"
-                    self.track_ref_rad = wrap_pi(self._chi(meas))
-            if self.mode == "hold":
-                err = wrap_pi(self.track_ref_rad - self._chi(meas))
-                bmax = math.radians(cfg.bank_max_deg)
-                self.phi_cmd = min(max(cfg.k_track_per_s * err, -bmax), bmax)
-            p_cmd = min(max(cfg.k_bank_per_s * (self.phi_cmd - phi), -pmax), pmax)
+                if abs(_degrees(phi)) < cap_bank and abs(_degrees(p)) < cap_rate:
+                    mode = self.mode = "hold"
+                    self.track_ref_rad = _atan2(_sin(chi), _cos(chi))
+            if mode == "hold":
+                e = self.track_ref_rad - chi
+                x = k_track * _atan2(_sin(e), _cos(e))
+                x = -bmax if -bmax > x else x
+                self.phi_cmd = bmax if bmax < x else x
+            x = k_bank * (self.phi_cmd - phi)
+            x = -pmax if -pmax > x else x
+            p_cmd = pmax if pmax < x else x
         self.p_cmd = p_cmd
         # roll CAS (FCS.md §3): command lag 0.25 s, exact discretisation
-        a = math.exp(-self.dt_s / 0.25)
-        self.p_ref = a * self.p_ref + (1 - a) * p_cmd
-        e_p = self.p_ref - meas.p_radps
-        u_p = cfg.groll * e_p - cfg.fg * p_cmd + self.roll_integral
-        # yaw: β loop, washed-out β̇ damper, aileron-rudder interconnect
-        bd = self._beta_dot_est(meas)
-        aw = math.exp(-self.dt_s / 5.0)
-        self.wo_state = aw * self.wo_state + (1 - aw) * bd
-        bd_wo = bd - self.wo_state  # 5s/(5s+1)
-        pedal = pilot.pedal if math.isfinite(pilot.pedal) else 0.0
-        beta_cmd = -math.radians(cfg.pedal_beta_deg) * min(max(pedal, -1.0), 1.0)
-        u_b = cfg.gbeta * (beta_cmd - meas.beta_rad) - cfg.dgbeta * bd_wo + cfg.gari * u_p
-        amax, rmax = math.radians(cfg.aileron_max_deg), math.radians(cfg.rudder_max_deg)
-        self.aileron = min(max(0.5 * u_p, -amax), amax)
-        self.rudder = min(max(0.5 * u_b, -rmax), rmax)
+        p_ref = self.p_ref = a * self.p_ref + a1 * p_cmd
+        e_p = p_ref - p
+        u_p = groll * e_p - fg * p_cmd + self.roll_integral
+        # yaw: β loop, washed-out β̇ damper, aileron-rudder interconnect (β̇_est as _beta_dot_est)
+        bd = p * _sin(alpha) - r * _cos(alpha) + G_MPS2 / (V if V > 1.0 else 1.0) * _sin(phi)
+        wo = self.wo_state = aw * self.wo_state + aw1 * bd
+        bd_wo = bd - wo  # 5s/(5s+1)
+        pedal = pilot.pedal
+        if pedal - pedal != 0.0:
+            pedal = 0.0
+        pedal = -1.0 if -1.0 > pedal else pedal
+        beta_cmd = beta_per_pedal * (1.0 if 1.0 < pedal else pedal)
+        u_b = gbeta * (beta_cmd - beta) - dgbeta * bd_wo + gari * u_p
+        x = 0.5 * u_p
+        x = -amax if -amax > x else x
+        self.aileron = amax if amax < x else x
+        x = 0.5 * u_b
+        x = -rmax if -rmax > x else x
+        self.rudder = rmax if rmax < x else x
         # roll-rate integral, for the next update (anti-windup: hold on the aileron limit
         # in the direction of the error, and with weight on wheels)
-        if cfg.roll_integral_gain_per_s > 0.0 and not meas.weight_on_wheels and self.mode != "roll":
+        if k_i > 0.0 and not meas.weight_on_wheels and self.mode != "roll":
             pushing = (0.5 * u_p >= amax and e_p > 0.0) or (0.5 * u_p <= -amax and e_p < 0.0)
             if not pushing:
-                imax = 2.0 * math.radians(cfg.roll_integral_max_deg)
-                self.roll_integral = min(max(self.roll_integral + self.dt_s * cfg.roll_integral_gain_per_s * e_p,
-                                             -imax), imax)
-        return self._commands()
+                x = self.roll_integral + dt * k_i * e_p
+                x = -imax if -imax > x else x
+                self.roll_integral = imax if imax < x else x
+        return _commands(None, None, float(self.aileron), float(self.rudder), None)
 
     def _commands(self) -> Commands:
-        return Commands(aileron_rad=float(self.aileron), rudder_rad=float(self.rudder))
+        return _commands(None, None, float(self.aileron), float(self.rudder), None)
 
     def telemetry(self) -> dict:
         return {
             "lat_track_ref_rad": self.track_ref_rad,
             "lat_phi_cmd_rad": self.phi_cmd,
             "lat_p_cmd_radps": self.p_cmd,
-            "lat_mode_code": {"roll": 0.0, "level": 1.0, "hold": 2.0}[self.mode],
+            "lat_mode_code": _MODE_CODE[self.mode],
             "lat_roll_integral_rad": self.roll_integral,
         }
