@@ -528,16 +528,17 @@ class Simulator:
         changed = False
         held = self._held
         tks, tcols, tlog_append = self._telemetry_ks, self._telemetry_cols, self._tlog.append
+        lo, hi = -CMD_LIMIT, CMD_LIMIT
         for i, law, period, tel in self._schedule:
             if k % period:
                 continue
             cmd = law.update(meas, pilot)
             try:
-                t = (cmd.canard_rad, cmd.elevator_rad, cmd.aileron_rad, cmd.rudder_rad, cmd.throttle_norm)
-                ok = True
-                for v in t:
-                    if v is not None and not -CMD_LIMIT <= v <= CMD_LIMIT:  # NaN fails too
-                        ok = False
+                t = c0, c1, c2, c3, c4 = (cmd.canard_rad, cmd.elevator_rad, cmd.aileron_rad, cmd.rudder_rad,
+                                          cmd.throttle_norm)
+                ok = ((c0 is None or lo <= c0 <= hi) and (c1 is None or lo <= c1 <= hi)  # NaN fails too
+                      and (c2 is None or lo <= c2 <= hi) and (c3 is None or lo <= c3 <= hi)
+                      and (c4 is None or lo <= c4 <= hi))
             except (AttributeError, TypeError, ValueError):
                 ok = False
             if not ok:
@@ -555,13 +556,20 @@ class Simulator:
         if changed:
             if len(held) == 1:
                 m = held[0]
-            else:
-                ml = list(held[0])
-                for h in held[1:]:
-                    for j in range(5):
-                        if h[j] is not None:
-                            ml[j] = h[j]
-                m = tuple(ml)
+            else:  # later laws override the channels they command
+                c0, c1, c2, c3, c4 = held[0]
+                for h0, h1, h2, h3, h4 in held[1:]:
+                    if h0 is not None:
+                        c0 = h0
+                    if h1 is not None:
+                        c1 = h1
+                    if h2 is not None:
+                        c2 = h2
+                    if h3 is not None:
+                        c3 = h3
+                    if h4 is not None:
+                        c4 = h4
+                m = (c0, c1, c2, c3, c4)
             self._merged = m
             self._merged_rec = (_NAN if m[0] is None else m[0], _NAN if m[1] is None else m[1],
                                 _NAN if m[2] is None else m[2], _NAN if m[3] is None else m[3],
@@ -639,9 +647,9 @@ class Simulator:
         if isinstance(p, PilotInput):
             return p
         pi = p(meas)
-        if not isinstance(pi, PilotInput):
+        if type(pi) is not PilotInput and not isinstance(pi, PilotInput):
             raise TypeError(f"pilot callable returned {type(pi).__name__} at t = {meas.t_s:.4f} s, expected PilotInput")
-        return self._pilot_guard.sanitize(pi, self.time_s)
+        return self._pilot_guard.sanitize(pi, meas.t_s)  # meas.t_s: the time now (read at this step's start)
 
     def step(self) -> Measurement:
         """One 120 Hz step; returns the measurement taken at the start of it."""

@@ -9,6 +9,10 @@ from dlc.laws.base import PilotInput
 #: travel of each PilotInput field (in field order): name, lower stop, upper stop
 PILOT_RANGES = (("pitch_stick", -1.0, 7.0 / 6.0), ("roll_stick", -1.0, 1.0), ("pedal", -1.0, 1.0),
                 ("throttle_lever", 0.0, 1.0))
+_PITCH_MAX = PILOT_RANGES[0][2]
+if tuple(r[0] for r in PILOT_RANGES) != ("pitch_stick", "roll_stick", "pedal", "throttle_lever") or any(
+        (lo, hi) != (-1.0, 1.0) for _, lo, hi in PILOT_RANGES[1:3]) or PILOT_RANGES[3][1:] != (0.0, 1.0):
+    raise ImportError("PILOT_RANGES changed: update LivePilotGuard.sanitize's fast path")
 
 
 def check_pilot(p: PilotInput, t_s: float) -> None:
@@ -44,6 +48,12 @@ class LivePilotGuard:
         self.last_valid = PilotInput()
 
     def sanitize(self, pi: PilotInput, t_s: float) -> PilotInput:
+        """``pi`` made safe (the same object when every field is a float inside its travel)."""
+        a, b, c, d = pi.pitch_stick, pi.roll_stick, pi.pedal, pi.throttle_lever
+        if (type(a) is float and type(b) is float and type(c) is float and type(d) is float
+                and -1.0 <= a <= _PITCH_MAX and -1.0 <= b <= 1.0 and -1.0 <= c <= 1.0 and 0.0 <= d <= 1.0):
+            self.last_valid = pi  # the fast path: nothing to hold or clip (NaN and ±inf fail the tests)
+            return pi
         last = self.last_valid
         vals = []
         changed = False
