@@ -14,7 +14,6 @@ row holds) is in ``docs/structure.md`` ("The loop").
 
 from __future__ import annotations
 
-import dataclasses
 import math
 import os
 import tempfile
@@ -456,10 +455,13 @@ class Simulator:
         # dlc.sensors.Sensors restarts on the first of these states (its lags settle there; the
         # same seeded streams as its reset on the trimmed state)
         h0, agl0 = truth.altitude_m, truth.altitude_agl_m
+        vals = [getattr(truth, f) for f in MEAS_FIELDS]  # as dataclasses.replace, through the slots
+        i_h, i_agl = MEAS_FIELDS.index("altitude_m"), MEAS_FIELDS.index("altitude_agl_m")
 
         def at(k: int) -> Measurement:
             dh = vs * (k - n) / BASE_RATE_HZ
-            return dataclasses.replace(truth, altitude_m=h0 + dh, altitude_agl_m=agl0 + dh)
+            vals[i_h], vals[i_agl] = h0 + dh, agl0 + dh
+            return make_measurement(vals)
 
         obj = self._sensor_obj
         if obj is not None and callable(getattr(obj, "reset", None)):
