@@ -50,7 +50,7 @@ HOLD_MODES = ("track", "heading")
 _MODE_CODE = {"roll": 0.0, "level": 1.0, "hold": 2.0}
 #: Commands(None, None, aileron, rudder, None) through its slots (hot path)
 _commands = slots_constructor(Commands)
-_sin, _cos, _atan2, _degrees = math.sin, math.cos, math.atan2, math.degrees
+_sin, _cos, _atan2, _degrees, _isfinite = math.sin, math.cos, math.atan2, math.degrees, math.isfinite
 
 
 def wrap_pi(a: float) -> float:
@@ -209,12 +209,12 @@ class LateralLaw:
         p, r, phi, beta, alpha, V = (meas.p_radps, meas.r_radps, meas.phi_rad, meas.beta_rad, meas.alpha_rad,
                                      meas.speed_mps)
         chi = meas.track_rad if track_hold else meas.psi_rad
-        # all finite: x − x is 0 for a finite x, NaN for ±inf and NaN
-        if (p - p) + (r - r) + (phi - phi) + (beta - beta) + (alpha - alpha) + (V - V) + (chi - chi) != 0.0:
+        if not (_isfinite(p) and _isfinite(r) and _isfinite(phi) and _isfinite(beta) and _isfinite(alpha)
+                and _isfinite(V) and _isfinite(chi)):
             self.invalid_count += 1
             return self._commands()
         stick = pilot.roll_stick
-        if stick - stick != 0.0:
+        if not _isfinite(stick):
             stick = 0.0
         stick = -1.0 if -1.0 > stick else stick  # min(max(stick, -1), 1)
         stick = 1.0 if 1.0 < stick else stick
@@ -248,7 +248,7 @@ class LateralLaw:
         wo = self.wo_state = aw * self.wo_state + aw1 * bd
         bd_wo = bd - wo  # 5s/(5s+1)
         pedal = pilot.pedal
-        if pedal - pedal != 0.0:
+        if not _isfinite(pedal):
             pedal = 0.0
         pedal = -1.0 if -1.0 > pedal else pedal
         beta_cmd = beta_per_pedal * (1.0 if 1.0 < pedal else pedal)
