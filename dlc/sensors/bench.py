@@ -3,7 +3,8 @@
 Interleaved repeats of: the baseline ``Measurement(*values)`` (the loop builds
 one Measurement per step already), ``ideal`` (the regression path), ``typical``
 and ``degraded`` (with a time-varying truth so that every unit samples at its
-rate). Prints the median and the spread (min … max) of the per-call time and
+rate; the compiled step, :mod:`dlc.sensors.kernel`) and ``typical`` through the
+Python channels (``Sensors._sense_python``, the reference of the compiled step). Prints the median and the spread (min … max) of the per-call time and
 the ratio to the baseline measured in the same run.
 """
 
@@ -41,8 +42,8 @@ def main(argv=None) -> int:
     args = ap.parse_args(argv)
     truths = _truths(args.calls)
     cases = {"baseline Measurement(*v)": None}
-    for name in ("ideal", "typical", "degraded"):
-        s = Sensors(sensor_config(name), seed=1)
+    for name in ("ideal", "typical", "degraded", "typical, Python channels"):
+        s = Sensors(sensor_config(name.split(",")[0]), seed=1)
         s.reset(truths[0])
         cases[name] = s
     times: dict[str, list[float]] = {k: [] for k in cases}
@@ -53,7 +54,7 @@ def main(argv=None) -> int:
                 for m in truths:
                     Measurement(*_VALUES)
             else:
-                sense = s.sense
+                sense = s._sense_python if "Python" in name else s.sense
                 for m in truths:
                     sense(m)
             times[name].append((time.perf_counter() - t0) / args.calls * 1e6)
