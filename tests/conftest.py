@@ -31,7 +31,8 @@ _numba_cache_dir()
 
 
 def _warm_fast_mpc() -> None:
-    """One solve per kernel size the tests use (nx = 3 and 5 states, m = 2 inputs)."""
+    """One solve per kernel size the tests use (nx = 3 and 5 states, m = 2 inputs), one
+    sensor-suite step."""
     import numpy as np
 
     from dlc.laws.fastmpc.problem import build_problem
@@ -46,6 +47,13 @@ def _warm_fast_mpc() -> None:
         pb = build_problem(A, B, np.eye(2), np.eye(2), 5, 1 / 30, np.full(2, -0.5), np.full(2, 0.5),
                            np.full(2, 1.0), M=M)
         FastMPCSolver(pb).solve(np.zeros(nx), np.zeros(2), np.zeros(nx), np.zeros(nx), np.zeros(2), shift=True)
+    # the sensor suite's compiled step (dlc/sensors/kernel.py)
+    from dlc.sensors import Sensors, sensor_config
+    from dlc.sensors.bench import _truths
+
+    s = Sensors(sensor_config("typical"), seed=0)
+    for m in _truths(2):
+        s.sense(m)
 
 
 def pytest_configure(config):
