@@ -137,7 +137,9 @@ class Law(Protocol):
     ``rate_hz`` must divide the 120 Hz base rate (120, 60, 40, 30, ...). The
     simulator calls :meth:`update` at that rate and holds the returned
     commands between updates. ``telemetry`` (optional) returns a flat dict of
-    floats that the simulator records each update (names with units).
+    floats that the simulator records each update (names with units; the values
+    are kept as returned and converted with ``float`` when the run's record is
+    built, so they must be immutable numbers, not arrays the law changes later).
     """
 
     name: str
