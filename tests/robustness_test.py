@@ -106,14 +106,15 @@ def test_scenario_faults_table_validated():
 
 def test_every_case_flies_the_active_test_and_the_toml_key_reads():
     """docs/faults.md §2b: the campaign flies the active actuator test; scenarios switch it with
-    ``[aircraft] surface_test_signal`` (off by default: the hash of a scenario without it is unchanged)."""
+    ``[aircraft] surface_test_signal`` (on by default, ``false`` switches it off)."""
     from dlc.study.scenario import scenario_from_dict as parse_scenario, scenario_hash
 
     assert all(c.scenario.aircraft.surface_test_signal for c in R.cases())
     assert all(c.scenario.aircraft.surface_test_signal for c in R.cases(quick=True))
     base = R._base()
-    assert base.aircraft.surface_test_signal is False
-    sc = parse_scenario({"scenario": {}, "aircraft": {"surface_test_signal": True}}, "x")
-    assert sc.aircraft.surface_test_signal is True and scenario_hash(sc) != scenario_hash(parse_scenario({"scenario": {}}, "x"))
+    assert base.aircraft.surface_test_signal is True
+    assert parse_scenario({"scenario": {}}, "x").aircraft.surface_test_signal is True
+    sc = parse_scenario({"scenario": {}, "aircraft": {"surface_test_signal": False}}, "x")
+    assert sc.aircraft.surface_test_signal is False and scenario_hash(sc) != scenario_hash(parse_scenario({"scenario": {}}, "x"))
     with pytest.raises(ValueError, match="surface_test_signal"):
         parse_scenario({"scenario": {}, "aircraft": {"surface_test_signal": 1}}, "x")
