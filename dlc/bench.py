@@ -194,12 +194,16 @@ def approach_cost(duration_s: float = 10.0, repeats: int = 7, laws=APPROACH_LAWS
         models[name] = (linearize(sim, trim, states=ls.model_states, inputs=ls.model_inputs, actuators=False)
                         if ls.needs_model else None)
 
-    def approach(name) -> float:
+    def approach(name, hook=None) -> float:
         ls = get_law(name)
         mark = {}
         build = lambda _sim, tr: ls.build(models[name], tr, ls.config())  # noqa: E731
-        flight = fly(ic, build, make_pilot_for(ls), n / 120.0, sim=sim, trim=trim,
-                     on_start=lambda *_: mark.update(t0=clock()))
+
+        def start(*_):
+            if hook is not None:
+                hook()
+            mark.update(t0=clock())
+        flight = fly(ic, build, make_pilot_for(ls), n / 120.0, sim=sim, trim=trim, on_start=start)
         t = clock() - mark["t0"]
         if len(flight.record) != n:
             raise RuntimeError(f"bench approach with {name!r} recorded {len(flight.record)} of {n} steps")
@@ -239,9 +243,15 @@ def approach_cost(duration_s: float = 10.0, repeats: int = 7, laws=APPROACH_LAWS
             _run()
             _acc[0] += clock_ns() - t
 
-        sim._run = timed_run
+        def hook(_timed=timed_run):
+            # fly() binds the surface stage, whose step calls JSBSim through its own handle
+            stage = getattr(sim, "_stage", None)
+            if stage is not None:
+                stage._fdm_run = _timed
+            else:
+                sim._run = _timed
         try:
-            approach(name)
+            approach(name, hook)
         finally:
             sim._run = fdm_run
         inside[name] = acc[0] / n / 1e3
