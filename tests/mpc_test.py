@@ -535,3 +535,21 @@ def test_the_wind_alpha_lead_cuts_the_gamma_response_to_a_slow_gust():
         assert law.fallback_count == 0
     assert MPCConfig().gust_lead_s > 0.0
     assert rms[MPCConfig().gust_lead_s] < 0.5 * rms[0.0], rms  # measured 0.009° against 0.030°
+
+
+def test_sensed_signals_scale_the_input_weights_exact_ones_keep_the_thesis_r():
+    """On sensed signals R is ``sensed_r_scale`` × (r_canard, r_elevator); on exact signals (no set, or
+    ``ideal``) the thesis' R = diag(1, 2) (eq. 3.14) stays; the scale is validated."""
+    from dlc.sensors import sensor_config
+
+    thesis_r = np.diag([1.0, 2.0])
+    for sens in (None, sensor_config("ideal")):
+        assert np.array_equal(design_mpc(MODEL, MPCConfig(sensors=sens)).problem.R, thesis_r)
+    for name, scale in (("typical", 3.0), ("degraded", 5.0)):
+        d = design_mpc(MODEL, MPCConfig(sensors=sensor_config(name), sensed_r_scale=scale))
+        assert np.allclose(d.problem.R, scale * thesis_r, rtol=0, atol=1e-15)
+    assert np.allclose(design_mpc(MODEL, MPCConfig(sensors=sensor_config("typical"))).problem.R,
+                       MPCConfig().sensed_r_scale * thesis_r)
+    for bad in (0.5, math.nan, 101.0):
+        with pytest.raises(ValueError, match="sensed_r_scale"):
+            MPCConfig(sensed_r_scale=bad)

@@ -120,6 +120,11 @@ class MPCConfig:
     q_theta, q_gamma : Q weights on θ and γ [1/rad²] (cost 3.14); large θ
         weight = DLC behaviour
     r_canard, r_elevator : R weights on the surfaces [1/rad²]
+    sensed_r_scale : factor on both R weights when the law flies on sensed signals
+        (``sensors`` with errors), 1 … 100; 3: with ``typical`` sensors the unscaled weights
+        let a pitch oscillation grow below ≈ 25 m in severe turbulence (the sensors' lags
+        leave the loop too little margin there) and the aircraft departed; exact signals
+        keep the thesis' R (docs/faults.md §10, docs/mpc.md)
     kappa : barrier weight κ (fixed, §3.3.3), > 0
     kmax : Newton iteration cap Kmax (Alg. 3.2), 1 … 100 (6: the smallest cap whose closed-loop cost
         on the Fast MPC benchmark stays within the issue-10 bound, see docs/mpc.md)
@@ -212,6 +217,7 @@ class MPCConfig:
     q_gamma: float = 100.0
     r_canard: float = 1.0
     r_elevator: float = 2.0
+    sensed_r_scale: float = 3.0
     kappa: float = 1e-4
     kmax: int = 6
     tol: float = 1e-3
@@ -254,6 +260,7 @@ class MPCConfig:
             _finite(name, getattr(self, name), 0.0, 1e8)
         for name in ("r_canard", "r_elevator"):
             _finite(name, getattr(self, name), 0.0, 1e8, lo_open=True)
+        _finite("sensed_r_scale", self.sensed_r_scale, 1.0, 100.0)
         _finite("kappa", self.kappa, 0.0, 1.0, lo_open=True)
         if isinstance(self.kmax, bool) or not isinstance(self.kmax, (int, np.integer)) or not 1 <= self.kmax <= 100:
             raise ValueError(f"kmax must be an integer in 1 … 100, got {self.kmax!r}")
@@ -401,7 +408,8 @@ def design_mpc(model: LinearModel, config: MPCConfig | None = None) -> MPCDesign
     tau_q = 4.0 * cfg.gust_rate_span_m / (math.pi * max(v_design, 1.0))
     A, B = dm.A, dm.B
     nx, m = A.shape[0], 2
-    pb = build_problem(A, B, np.diag([cfg.q_theta, cfg.q_gamma]), np.diag([cfg.r_canard, cfg.r_elevator]),
+    r_scale = cfg.sensed_r_scale if is_sensed(cfg.sensors) else 1.0
+    pb = build_problem(A, B, np.diag([cfg.q_theta, cfg.q_gamma]), r_scale * np.diag([cfg.r_canard, cfg.r_elevator]),
                        int(cfg.horizon), dt, cfg.limits.lower_rad, cfg.limits.upper_rad, np.full(2, cfg.limits.rate_radps), M=M,
                        reg=cfg.reg)
     # Kalman filter on the disturbance-augmented model (4.17), DARE (3.21) with Nn = 0;
