@@ -29,7 +29,7 @@ from typing import Sequence
 
 import numpy as np
 
-from dlc.laws.base import BASE_RATE_HZ, Commands, Measurement, PilotInput
+from dlc.laws.base import BASE_RATE_HZ, Commands, Measurement, PilotInput, make_measurement  # noqa: F401 (re-exported)
 
 #: Measurement field names in order
 MEAS_FIELDS: tuple[str, ...] = tuple(f.name for f in fields(Measurement))
@@ -39,22 +39,6 @@ CMD_FIELDS: tuple[str, ...] = tuple(f.name for f in fields(Commands))
 PILOT_COLUMNS: tuple[str, ...] = tuple(f"pilot_{n}" for n in PILOT_FIELDS)
 CMD_COLUMNS: tuple[str, ...] = tuple(f"cmd_{n}" for n in CMD_FIELDS)
 
-def _measurement_factory():
-    """A constructor ``mk(values) -> Measurement`` about twice as fast as
-    ``Measurement(*values)``: it fills the slots through their descriptors
-    (the frozen dataclass's ``__init__`` goes through ``object.__setattr__``
-    per field). The result is an ordinary, equal, frozen Measurement."""
-    setters = [Measurement.__dict__[n].__set__ for n in MEAS_FIELDS]
-    args = ", ".join(f"_s{i}=_setters[{i}]" for i in range(len(setters)))
-    body = "".join(f"    _s{i}(o, v[{i}])\n" for i in range(len(setters)))
-    src = f"def make_measurement(v, _new=object.__new__, _M=Measurement, {args}):\n    o = _new(_M)\n{body}    return o\n"
-    ns = {"_setters": setters, "Measurement": Measurement}
-    exec(src, ns)  # noqa: S102 - generated from the dataclass field names only
-    return ns["make_measurement"]
-
-
-#: ``make_measurement(values_tuple) -> Measurement`` (fast path of the loop)
-make_measurement = _measurement_factory()
 
 
 #: file formats of :meth:`Record.save` (``dlc fly --record-format``)

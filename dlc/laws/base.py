@@ -319,3 +319,23 @@ def slots_constructor(cls):
     make = ns["make"]
     make.__doc__ = f"Positional fast constructor of {cls.__name__} ({', '.join(names)})."
     return make
+
+
+def _measurement_factory():
+    """A constructor ``mk(values) -> Measurement`` about twice as fast as
+    ``Measurement(*values)``: it fills the slots through their descriptors
+    (the frozen dataclass's ``__init__`` goes through ``object.__setattr__``
+    per field). The result is an ordinary, equal, frozen Measurement."""
+    import dataclasses
+
+    setters = [Measurement.__dict__[f.name].__set__ for f in dataclasses.fields(Measurement)]
+    args = ", ".join(f"_s{i}=_setters[{i}]" for i in range(len(setters)))
+    body = "".join(f"    _s{i}(o, v[{i}])\n" for i in range(len(setters)))
+    src = f"def make_measurement(v, _new=object.__new__, _M=Measurement, {args}):\n    o = _new(_M)\n{body}    return o\n"
+    ns = {"_setters": setters, "Measurement": Measurement}
+    exec(src, ns)  # noqa: S102 - generated from the dataclass field names only
+    return ns["make_measurement"]
+
+
+#: ``make_measurement(values_tuple) -> Measurement`` (fast path of the loop and the sensors)
+make_measurement = _measurement_factory()

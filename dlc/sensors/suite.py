@@ -21,9 +21,8 @@ import math
 
 import numpy as np
 
-from dlc.laws.base import Measurement
-from dlc.record import make_measurement as _make_measurement
-from dlc.sensors import kernel as _k
+from dlc.laws.base import Measurement, make_measurement as _make_measurement
+from dlc.sensors.kernel import N_COLUMNS as _K_N_COLUMNS, NOISE_SD as _K_NOISE_SD, sense_step as _k_sense_step
 from dlc.sensors.channel import Channel, lag_coefficient
 from dlc.sensors.config import LOOP_RATE_HZ, SENSED_FIELDS, SensorConfig
 
@@ -38,7 +37,7 @@ CHANNELS = ("alpha", "beta", "speed", "altitude", "theta", "phi", "psi", "p", "q
 _NAN = math.nan
 #: standard normals per channel stream in the compiled step's buffers (refilled in place)
 BUFFER = 4096
-_sense_step = _k.sense_step
+_sense_step = _k_sense_step
 _TRUTH = None  # attrgetter of the Measurement's float fields, in field order (set below)
 _SETTERS = tuple(Measurement.__dict__[n].__set__ for n in Measurement.__slots__)
 
@@ -151,7 +150,7 @@ class Sensors:
         self._started = False
         # the compiled step (dlc.sensors.kernel): parameters and state, pre-drawn normals, values
         nc = len(CHANNELS)
-        self._C = np.zeros((nc, _k.N_COLUMNS))
+        self._C = np.zeros((nc, _K_N_COLUMNS))
         for c, name in enumerate(CHANNELS):
             h = ch[name]
             self._C[c, :8] = (h.a, h.gain, h.noise_sd, h.quant, h.drift_phi, h.drift_c, float(h.wrap), h.divisor)
@@ -254,7 +253,7 @@ class Sensors:
         if not self._started:
             self.reset(truth)
         if self._ra_pct > 0.0:
-            self._C[self._ra_c, _k.NOISE_SD] = math.sqrt(self._ra_n0_sq + (self._ra_pct * truth.altitude_agl_m) ** 2)
+            self._C[self._ra_c, _K_NOISE_SD] = math.sqrt(self._ra_n0_sq + (self._ra_pct * truth.altitude_agl_m) ** 2)
         if _sense_step(self._XO, self._C, self._WN, self._idx, *_TRUTH(truth)):
             self._refill()
         values = self._O.tolist()
