@@ -45,6 +45,20 @@ def _isa(altitude_m: float) -> tuple[float, float]:
     return p / (287.05287 * t), math.sqrt(1.4 * 287.05287 * t)
 
 
+def _twin_input(altitude_m: float, mach: float, alpha_deg: float, canard_deg: float, elevator_deg: float) -> dict:
+    """The build-up twin's input at a condition: wings level, no rates, gear up, both canards at
+    ``canard_deg``, the four elevons at ``elevator_deg``."""
+    rho, a = _isa(altitude_m)
+    v = mach * a
+    return {"altitude_m": altitude_m, "mach": mach, "V_mps": v, "qbar_Pa": 0.5 * rho * v * v,
+            "alpha_deg": alpha_deg, "beta_deg": 0.0, "p_radps": 0.0, "q_radps": 0.0, "r_radps": 0.0,
+            "right_canard_deg": canard_deg, "left_canard_deg": canard_deg,
+            "right_outer_elevon_deg": elevator_deg, "right_inner_elevon_deg": elevator_deg,
+            "left_inner_elevon_deg": elevator_deg, "left_outer_elevon_deg": elevator_deg,
+            "rudder_deg": 0.0, "le_flap_deg": 0.0, "gear_down": 0, "capture_ratio": 0.245,
+            "alpha_dot_radps": 0.0, "beta_dot_radps": 0.0, "nz_g": 1.0, "q_dot_radps2": 0.0}
+
+
 def surface_effectiveness(altitude_m: float = APPROACH["altitude_m"], mach: float = APPROACH["mach"],
                           alpha_deg: float = APPROACH["alpha_deg"], canard_deg: float = APPROACH["canard_deg"],
                           elevator_deg: float = APPROACH["elevator_deg"], step_deg: float = 1.0,
@@ -60,15 +74,7 @@ def surface_effectiveness(altitude_m: float = APPROACH["altitude_m"], mach: floa
             raise ValueError(f"{name} must be a finite number in [{lo:g}, {hi:g}], got {v!r}")
     af = airframe if airframe is not None else Airframe()
     zc = af.ref_offset_m[2]
-    rho, a = _isa(altitude_m)
-    v = mach * a
-    base = {"altitude_m": altitude_m, "mach": mach, "V_mps": v, "qbar_Pa": 0.5 * rho * v * v,
-            "alpha_deg": alpha_deg, "beta_deg": 0.0, "p_radps": 0.0, "q_radps": 0.0, "r_radps": 0.0,
-            "right_canard_deg": canard_deg, "left_canard_deg": canard_deg,
-            "right_outer_elevon_deg": elevator_deg, "right_inner_elevon_deg": elevator_deg,
-            "left_inner_elevon_deg": elevator_deg, "left_outer_elevon_deg": elevator_deg,
-            "rudder_deg": 0.0, "le_flap_deg": 0.0, "gear_down": 0, "capture_ratio": 0.245,
-            "alpha_dot_radps": 0.0, "beta_dot_radps": 0.0, "nz_g": 1.0, "q_dot_radps2": 0.0}
+    base = _twin_input(altitude_m, mach, alpha_deg, canard_deg, elevator_deg)
     ca, sa = math.cos(math.radians(alpha_deg)), math.sin(math.radians(alpha_deg))
 
     def virtual(inp):
@@ -94,18 +100,9 @@ def pitch_stiffness_per_rad(altitude_m: float = APPROACH["altitude_m"], mach: fl
     of the build-up twin, no rates, gear up): what ``AircraftSection.cm_alpha_scale`` scales."""
     af = airframe if airframe is not None else Airframe()
     zc = af.ref_offset_m[2]
-    rho, a = _isa(altitude_m)
-    v = mach * a
-    el, ca = APPROACH["elevator_deg"], APPROACH["canard_deg"]
 
     def cm(al):
-        inp = {"altitude_m": altitude_m, "mach": mach, "V_mps": v, "qbar_Pa": 0.5 * rho * v * v,
-               "alpha_deg": al, "beta_deg": 0.0, "p_radps": 0.0, "q_radps": 0.0, "r_radps": 0.0,
-               "right_canard_deg": ca, "left_canard_deg": ca, "right_outer_elevon_deg": el,
-               "right_inner_elevon_deg": el, "left_inner_elevon_deg": el, "left_outer_elevon_deg": el,
-               "rudder_deg": 0.0, "le_flap_deg": 0.0, "gear_down": 0, "capture_ratio": 0.245,
-               "alpha_dot_radps": 0.0, "beta_dot_radps": 0.0, "nz_g": 1.0, "q_dot_radps2": 0.0}
-        c = aero.coefficients(inp)
+        c = aero.coefficients(_twin_input(altitude_m, mach, al, APPROACH["canard_deg"], APPROACH["elevator_deg"]))
         return c["Cm"] - zc * c["CT"] / aero.C_REF_M
 
     return (cm(alpha_deg + step_deg) - cm(alpha_deg - step_deg)) / math.radians(2.0 * step_deg)
@@ -119,16 +116,7 @@ def rudder_effectiveness(altitude_m: float = APPROACH["altitude_m"], mach: float
     approach setting of :func:`surface_effectiveness`)."""
     af = airframe if airframe is not None else Airframe()
     zc = af.ref_offset_m[2]
-    rho, a = _isa(altitude_m)
-    v = mach * a
-    el, ca = APPROACH["elevator_deg"], APPROACH["canard_deg"]
-    base = {"altitude_m": altitude_m, "mach": mach, "V_mps": v, "qbar_Pa": 0.5 * rho * v * v,
-            "alpha_deg": alpha_deg, "beta_deg": 0.0, "p_radps": 0.0, "q_radps": 0.0, "r_radps": 0.0,
-            "right_canard_deg": ca, "left_canard_deg": ca,
-            "right_outer_elevon_deg": el, "right_inner_elevon_deg": el,
-            "left_inner_elevon_deg": el, "left_outer_elevon_deg": el,
-            "rudder_deg": 0.0, "le_flap_deg": 0.0, "gear_down": 0, "capture_ratio": 0.245,
-            "alpha_dot_radps": 0.0, "beta_dot_radps": 0.0, "nz_g": 1.0, "q_dot_radps2": 0.0}
+    base = _twin_input(altitude_m, mach, alpha_deg, APPROACH["canard_deg"], APPROACH["elevator_deg"])
 
     def lat(r):
         c = aero.coefficients(dict(base, rudder_deg=r))

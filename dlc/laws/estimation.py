@@ -442,6 +442,22 @@ class RateAidedFilter:
 BARO_INERTIAL_STATES = ("h_m", "vs_mps", "accel_bias_mps2", "vs_drift_mps", "baro_lagged_m")
 
 
+def stationary_update_gain(A, G, C, Qn, R, states, rows):
+    """Stationary Kalman measurement-update gain of the sub-model that keeps ``states`` and the
+    measurements ``rows`` (``control.dlqe`` on x⁺ = A x + G w, z = C x + v; var w = Qn, var v = R):
+    returns (M, P⁺), M with a row per state of A (0 for the states left out: not corrected) and
+    one column per measurement in ``rows``, P⁺ the a-posteriori covariance of ``states``."""
+    import control
+
+    As, Gs, Cs, Rs = A[np.ix_(states, states)], G[states], C[np.ix_(rows, states)], R[np.ix_(rows, rows)]
+    _L, P, _E = control.dlqe(As, Gs, Cs, Qn, Rs)
+    P = np.asarray(P, dtype=float)
+    Ms = P @ Cs.T @ np.linalg.inv(Cs @ P @ Cs.T + Rs)
+    M = np.zeros((A.shape[0], len(rows)))
+    M[states] = Ms
+    return M, (np.eye(len(states)) - Ms @ Cs) @ P
+
+
 @lru_cache(maxsize=64)
 def baro_inertial_design(dt_s: float, accel_var: float, accel_error_sd: float, accel_error_time_s: float,
                          vs_var: float, vs_drift_sd: float, vs_drift_time_s: float, baro_var: float,
@@ -478,8 +494,6 @@ def baro_inertial_design(dt_s: float, accel_var: float, accel_error_sd: float, a
     ``P`` (the stationary a-posteriori covariance of the full filter) and ``phi_b``, ``phi_d``,
     ``a``. Each gain is M = P⁻ Cᵀ (C P⁻ Cᵀ + R)⁻¹ from the a-priori covariance P⁻ of the
     filter DARE (``control.dlqe``); the update is x̂ ← x̂⁻ + M (z − C x̂⁻)."""
-    import control
-
     for name, v in (("dt_s", dt_s), ("accel_var", accel_var), ("accel_error_sd", accel_error_sd),
                     ("accel_error_time_s", accel_error_time_s), ("vs_var", vs_var), ("vs_drift_sd", vs_drift_sd),
                     ("vs_drift_time_s", vs_drift_time_s), ("baro_var", baro_var)):
@@ -504,13 +518,7 @@ def baro_inertial_design(dt_s: float, accel_var: float, accel_error_sd: float, a
     R = np.diag([vs_var, baro_var])
 
     def gain(states, rows):
-        As, Gs, Cs, Rs = A[np.ix_(states, states)], G[states], C[np.ix_(rows, states)], R[np.ix_(rows, rows)]
-        _L, P, _E = control.dlqe(As, Gs, Cs, Qn, Rs)
-        P = np.asarray(P, dtype=float)
-        Ms = P @ Cs.T @ np.linalg.inv(Cs @ P @ Cs.T + Rs)
-        M = np.zeros((5, len(rows)))
-        M[states] = Ms
-        return M, (np.eye(len(states)) - Ms @ Cs) @ P
+        return stationary_update_gain(A, G, C, Qn, R, states, rows)
 
     everything = [0, 1, 2, 3, 4]
     M_both, P_post = gain(everything, [0, 1])
@@ -524,7 +532,23 @@ def baro_inertial_design(dt_s: float, accel_var: float, accel_error_sd: float, a
     return out
 
 
-class BaroInertialFilter:
+class _VerticalChannel:
+    """What both vertical channels expose: the state ``x`` = [ĥ, ḣ̂, b̂, d̂, ĥ_L, …]."""
+
+    x: list
+
+    @property
+    def vs_mps(self) -> float:
+        """ḣ̂ [m/s]."""
+        return self.x[1]
+
+    @property
+    def vs_drift_mps(self) -> float:
+        """d̂, the INS vertical-speed drift estimate [m/s]."""
+        return self.x[3]
+
+
+class BaroInertialFilter(_VerticalChannel):
     """The vertical channel of an FCS: vertical speed from the accelerometer, the INS
     vertical speed and the barometric altitude (:func:`baro_inertial_design`).
 
@@ -567,14 +591,6 @@ class BaroInertialFilter:
         self.x = [float(h_baro_m), float(vs_mps), 0.0, 0.0, float(h_baro_m)]
         self.invalid_count = 0
         self.n_updates = 0
-
-    @property
-    def vs_mps(self) -> float:
-        return self.x[1]
-
-    @property
-    def vs_drift_mps(self) -> float:
-        return self.x[3]
 
     def update(self, a_up_mps2: float, vs_mps: float, h_baro_m: float) -> float:
         """One law step; returns ḣ̂ [m/s]."""
@@ -635,8 +651,6 @@ def radar_baro_inertial_gain(base: tuple, radar: tuple, rows: tuple[int, ...], h
     sd [m/s²], its time constant [s]). States a measurement set cannot see and that are not stable are
     left out of the design (not corrected): without the barometer the offset o (held), without a
     radar o and r_L, with the INS alone also h and h_L (as :func:`baro_inertial_design`'s ``M_ins``)."""
-    import control
-
     d = baro_inertial_design(*base)
     dt = base[0]
     n0, frac, hold, lag_s, q_t, beta_sd, beta_t = radar
@@ -669,14 +683,9 @@ def radar_baro_inertial_gain(base: tuple, radar: tuple, rows: tuple[int, ...], h
         states = list(range(8)) if 1 in rows else [0, 1, 2, 3, 4, 6, 7]
     else:
         states = [0, 1, 2, 3, 4, 7] if 1 in rows else [1, 2, 3, 7]
-    As, Gs, Cs, Rs = A[np.ix_(states, states)], G[states], C[np.ix_(rows, states)], R[np.ix_(rows, rows)]
-    _L, P, _E = control.dlqe(As, Gs, Cs, Qn, Rs)
-    P = np.asarray(P, dtype=float)
-    Ms = P @ Cs.T @ np.linalg.inv(Cs @ P @ Cs.T + Rs)
-    M = np.zeros((8, len(rows)))
-    M[states] = Ms
+    M, P_post = stationary_update_gain(A, G, C, Qn, R, states, rows)
     return tuple(tuple(float(v) for v in row) for row in M), tuple(tuple(float(v) for v in row) for row in A), \
-        tuple(float(v) for v in Bu), float(((np.eye(len(states)) - Ms @ Cs) @ P)[states.index(1), states.index(1)])
+        tuple(float(v) for v in Bu), float(P_post[states.index(1), states.index(1)])
 
 
 #: the measurement rows valid, by ok_ins + 2 ok_baro + 4 ok_radar
@@ -687,7 +696,7 @@ _ROWS = tuple(tuple(j for j in range(3) if (i >> j) & 1) for i in range(8))
 RADAR_BARO_INERTIAL_STATES = BARO_INERTIAL_STATES + ("radar_offset_m", "radar_lagged_m", "accel_offset_mps2")
 
 
-class RadarBaroInertialFilter:
+class RadarBaroInertialFilter(_VerticalChannel):
     """The baro-inertial vertical channel (:class:`BaroInertialFilter`) with the radar
     altimeter as a second height measurement near the ground and a constant offset of the
     vertical acceleration (the accelerometer's bias).
@@ -767,14 +776,6 @@ class RadarBaroInertialFilter:
         self.invalid_count = 0
         self.n_updates = 0
         self.radar_updates = 0
-
-    @property
-    def vs_mps(self) -> float:
-        return self.x[1]
-
-    @property
-    def vs_drift_mps(self) -> float:
-        return self.x[3]
 
     @property
     def radar_offset_m(self) -> float:
