@@ -239,9 +239,9 @@ def test_sensed_still_air_pins(law, capsys):
 
 @pytest.mark.slow
 def test_degraded_still_air_pins(capsys):
-    ctx = "`degraded` sensors, still air: canard rate RMS LQ 5.32, MPC 5.51 °/s"
-    pin(_still_air_canard_rms("lq", 1, capsys, "degraded"), "5.32", ctx)
-    pin(_still_air_canard_rms("mpc", 1, capsys, "degraded"), "5.51", ctx)
+    ctx = "`degraded` sensors, still air: canard rate RMS LQ 5.33, MPC 5.21 °/s"
+    pin(_still_air_canard_rms("lq", 1, capsys, "degraded"), "5.33", ctx)
+    pin(_still_air_canard_rms("mpc", 1, capsys, "degraded"), "5.21", ctx)
 
 
 
@@ -269,14 +269,14 @@ def _sensed_study(sensors: str, tmp_path, capsys) -> dict:
 @pytest.mark.slow
 def test_sensed_study_typical_pins(tmp_path, capsys):
     js = _sensed_study("typical", tmp_path, capsys)
-    for law, txt, lo, hi, ctx in (("lq", "2.43", "2.08", "2.90", "σ along LQ **2.43 m** (CI 2.08 … 2.90;"),
-                                  ("mpc", "1.60", "1.29", "2.14", "MPC **1.60 m** (1.29 … 2.14)"),
+    for law, txt, lo, hi, ctx in (("lq", "2.49", "2.13", "2.98", "σ along LQ **2.49 m** (CI 2.13 … 2.98;"),
+                                  ("mpc", "1.51", "1.21", "1.95", "MPC **1.51 m** (1.21 … 1.95)"),
                                   ("conventional", "40.9", "32.8", "50.8", "conventional 40.9 m\n(32.8 … 50.8)")):
         pin(js[law]["touchdown_along_sd_m"], txt, ctx)
         pin(js[law]["touchdown_along_sd_ci_m"][0], lo, ctx)
         pin(js[law]["touchdown_along_sd_ci_m"][1], hi, ctx)
-    ctx = "−37.8 m (LQ) and −39.3 m (MPC), both\nCIs excluding 0"
-    for law, txt in (("lq", "−37.8"), ("mpc", "−39.3")):
+    ctx = "−38.4 m (LQ) and −39.4 m (MPC), both\nCIs excluding 0"
+    for law, txt in (("lq", "−38.4"), ("mpc", "−39.4")):
         along = js["paired"][f"{law}_vs_conventional"]["along"]
         pin(along["sd_diff"], txt, ctx)
         assert along["sd_diff_excludes_zero"]
@@ -285,9 +285,9 @@ def test_sensed_study_typical_pins(tmp_path, capsys):
 @pytest.mark.slow
 def test_sensed_study_degraded_pins(tmp_path, capsys):
     js = _sensed_study("degraded", tmp_path, capsys)
-    ctx = "LQ 4.78 m, MPC 3.31 m, conventional 42.3 m, 0 failed"
-    pin(js["lq"]["touchdown_along_sd_m"], "4.78", ctx)
-    pin(js["mpc"]["touchdown_along_sd_m"], "3.31", ctx)
+    ctx = "LQ 4.85 m, MPC 3.52 m, conventional 42.3 m, 0 failed"
+    pin(js["lq"]["touchdown_along_sd_m"], "4.85", ctx)
+    pin(js["mpc"]["touchdown_along_sd_m"], "3.52", ctx)
     pin(js["conventional"]["touchdown_along_sd_m"], "42.3", ctx)
 
 
@@ -307,10 +307,10 @@ def test_robustness_quick_pins(tmp_path, capsys):
 
     elevons = [f"fault-elevon-{s}-stuck" for s in ("left-inner", "left-outer", "right-inner", "right-outer")]
     row = _sensed_row("one elevon stuck at trim (each of four)")
-    assert "0 departures, on the runway in all four, bank ≤ 3.1°, detected 0.10–0.21 s" in row[1]
+    assert "0 departures, on the runway in all four, bank ≤ 3.0°, detected 0.10–0.21 s" in row[1]
     rs = pick(elevons, dlc_laws)
     assert all(r["departures"] == 0 and r["on_runway_pct"] == 100.0 and r["reverted"] == 0 for r in rs)
-    pin(max(r["max_bank_deg"] for r in rs), "3.1", "")
+    pin(max(r["max_bank_deg"] for r in rs), "3.0", "")
     pin(min(r["detected_s"] for r in rs), "0.10", "")
     pin(max(r["detected_s"] for r in rs), "0.21", "")
     assert "on the runway in all four, detected 0.54–0.72 s" in row[2]
@@ -320,10 +320,10 @@ def test_robustness_quick_pins(tmp_path, capsys):
     pin(max(r["detected_s"] for r in rs), "0.72", "")
 
     row = _sensed_row("left inner elevon floating")
-    assert row[1] == "on the runway, bank ≤ 3.8°, detected 0.06 s" and row[2] == "off the runway, bank 12°"
+    assert row[1] == "on the runway, bank ≤ 3.7°, detected 0.06 s" and row[2] == "off the runway, bank 12°"
     rs = pick(["fault-elevon-left-inner-floating"], dlc_laws)
     assert all(r["departures"] == 0 and r["on_runway_pct"] == 100.0 for r in rs)
-    pin(max(r["max_bank_deg"] for r in rs), "3.8", "")
+    pin(max(r["max_bank_deg"] for r in rs), "3.7", "")
     for r in rs:
         pin(r["detected_s"], "0.06", "")
     conv = rows[("fault-elevon-left-inner-floating", "conventional")]
@@ -332,12 +332,12 @@ def test_robustness_quick_pins(tmp_path, capsys):
 
     canards = ["fault-canard-left-stuck", "fault-canard-right-stuck"]
     row = _sensed_row("one canard stuck at trim (each)")
-    assert row[1] == "reverted at 0.12–0.13 s, on the runway, bank ≤ 4.1°, sink 7.2–7.3 m/s"
+    assert row[1] == "reverted at 0.12–0.13 s, on the runway, bank ≤ 4.3°, sink 7.2–7.3 m/s"
     rs = pick(canards, dlc_laws)
     assert all(r["departures"] == 0 and r["on_runway_pct"] == 100.0 and r["reverted"] == 1 for r in rs)
     pin(min(r["detected_s"] for r in rs), "0.12", "")
     pin(max(r["detected_s"] for r in rs), "0.13", "")
-    pin(max(r["max_bank_deg"] for r in rs), "4.1", "")
+    pin(max(r["max_bank_deg"] for r in rs), "4.3", "")
     pin(min(r["max_sink_rate_mps"] for r in rs), "7.2", "")
     pin(max(r["max_sink_rate_mps"] for r in rs), "7.3", "")
     assert row[2].startswith("never moved off it: not declared, on the runway")
