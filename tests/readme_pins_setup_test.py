@@ -238,7 +238,8 @@ def test_robustness_setup_pins():
     assert "(or more than two failed surfaces)" in README and ReversionConfig().max_failed_total == 2
     assert "3° canard reserve" in README and CanardReserveConfig().reserve_deg == 3.0
     assert "fault at 30 s, seed 1" in README and R.FAULT_TIME_S == 30.0 and tuple(R.SEEDS_QUICK) == (1,)
-    assert "the 12-seed campaign (`dlc robustness`, 972 approaches)" in README
+    assert "27 cases × lq, mpc, conventional × seeds\n1–12 = 972 approaches" in README
+    assert len(R.cases(False)) == 27 and len(R.LAWS) == 3
     assert len(R.SEEDS_FULL) == 12 and len(R.plan(False)) == 972
     assert len(R.plan(True)) == 8 * 3  # "six stuck surfaces, one floating, severe turbulence; one seed" × 3 laws
 

@@ -458,3 +458,39 @@ def test_bare_airframe_time_to_double_pin():
     sel = (t > 1.0) & (t < 2.5)
     slope = np.polyfit(t[sel], np.log(np.abs(r["q"][sel])), 1)[0]
     pin(math.log(2.0) / slope, "0.68", "bare-airframe time to double 0.68 s")
+
+
+@pytest.mark.slow
+def test_full_campaign_pins(tmp_path, capsys):
+    """`dlc robustness --json --workers 2` (972 approaches, about 45 min on 2 cores): the README's
+    "The full campaign" paragraph. ``DLC_CAMPAIGN_DIR`` names a results folder of an earlier run to
+    resume from (its rows are used only for the keys of today's code and settings)."""
+    import os
+
+    out = os.environ.get("DLC_CAMPAIGN_DIR") or str(tmp_path)
+    rc, js = _cli_json(["robustness", "--json", "--workers", "2", "--no-progress", "--out", out], capsys)
+    assert rc == 0
+    rows = {(r["case"], r["law"]): r for r in js["cases"]}
+    assert len(rows) == 27 * 3 and all(r["n"] == 12 and r["failed_runs"] == 0 for r in rows.values())
+    assert "LQ and MPC **0 departures in\nevery case**" in README and "**0 false alarms** in all 972" in README
+    assert all(r["departures"] == 0 for (c, law), r in rows.items() if law in ("lq", "mpc"))
+    assert sum(r["false_alarms"] for r in rows.values()) == 0
+    conv_dep = {c: r["departures"] for (c, law), r in rows.items() if law == "conventional" and r["departures"]}
+    assert conv_dep == {"fault-elevon-left-inner-runaway": 12}  # "departs in the 12 runaway approaches"
+    single = [c for c, _ in rows if ("stuck" in c or "floating" in c) and "pair" not in c]
+    assert len(set(single)) == 8
+    assert "every single stuck or floating surface on the runway in **12 of 12** for LQ and MPC" in README
+    assert all(rows[(c, law)]["on_runway_pct"] == 100.0 for c in single for law in ("lq", "mpc"))
+    for law, txt in (("lq", "0.34"), ("mpc", "0.26")):
+        pin(max(rows[(c, law)]["detected_s"] for c in set(single)), txt, f"**{txt} s**")
+    sev = [rows[("air-turbulence-severe", law)] for law in ("lq", "mpc")]
+    assert all(r["departures"] == 0 for r in sev)
+    pin(max(r["canard_on_stop_s"] for r in sev), "0.27", "canard on a stop ≤ 0.27 s")
+    for law, txt in (("lq", "4.7"), ("mpc", "5.6")):
+        pin(max(rows[(c, law)]["bank_after_fault_deg"] for c in set(single)), txt, f"reaches 4.7° (LQ) / 5.6° (MPC")
+    pin(max(rows[("nominal", law)]["max_bank_deg"] for law in ("lq", "mpc")), "3.4", "against 3.4° without a failure")
+    for law in ("lq", "mpc"):
+        r = rows[("fault-elevon-left-inner-runaway", law)]
+        assert round(r["on_runway_pct"] * 12 / 100) == 11  # "runaway 11 of 12 on the runway"
+        pin(r["bank_after_fault_deg"], "13", "(13° bank)")
+        assert round(rows[("fault-elevon-left-pair-stuck", law)]["on_runway_pct"] * 12 / 100) == 7
