@@ -37,7 +37,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from dlc.laws.base import Measurement, SurfaceLimits
-from dlc.laws.estimation import (G0_MPS2, BaroInertialFilter, EngageReference, InertialEstimator,
+from dlc.laws.estimation import (G0_MPS2, EngageReference, InertialEstimator,
                                  RadarBaroInertialFilter, ValidityGuard, WindAlphaEstimator)
 from dlc.laws.trim_alpha import MovingAverage
 from dlc.pilot.stick import StickConfig, StickMapper
@@ -81,13 +81,13 @@ def check_sensor_config(value, name: str = "sensors") -> None:
         raise ValueError(f"{name} must be a dlc.sensors.SensorConfig or None, got {type(value).__name__}")
 
 
-def inertial_estimator(sensors, dt_s: float, radar: bool = True) -> InertialEstimator:
+def inertial_estimator(sensors, dt_s: float) -> InertialEstimator:
     """The :class:`InertialEstimator` of the law-side estimation for the sensor set ``sensors``
     at the law step ``dt_s``: θ̂ rate-aided on the gyros, ḣ̂ from the vertical channel
-    (``radar``: :class:`RadarBaroInertialFilter`, n_z with its constant offset, INS vertical speed
-    with its Gauss-Markov drift, barometric altitude with its lag and the radar altimeter with its
-    terrain offset, height-dependent noise and valid height; else :class:`BaroInertialFilter`,
-    without the radar and the offset), every variance from :func:`dlc.sensors.channel_specs`.
+    (:class:`RadarBaroInertialFilter`: n_z with its constant offset, INS vertical speed with its
+    Gauss-Markov drift, barometric altitude with its lag and the radar altimeter with its terrain
+    offset, height-dependent noise and valid height; without a valid radar sample it is the
+    :class:`BaroInertialFilter` plus the offset), every variance from :func:`dlc.sensors.channel_specs`.
     A unit sampled slower than the law is seen ``1/(rate·dt)`` times per sample: its
     per-sample variance is scaled by that count (the same information per second)."""
     from dlc.sensors import channel_specs
@@ -102,14 +102,11 @@ def inertial_estimator(sensors, dt_s: float, radar: bool = True) -> InertialEsti
     accel_var = max(sp["nz_g"].white_variance, 1e-14) * G0_MPS2 * G0_MPS2 + ACCEL_MODEL_SD_MPS2 ** 2
     args = (dt_s, accel_var, ACCEL_ERROR_SD_MPS2, ACCEL_ERROR_TIME_S, var("vertical_speed_mps"),
             max(vsp.drift_sd, 1e-6), max(vsp.drift_time_s, 1.0), var("altitude_m"), baro.lag_s)
-    if radar:
-        ra, rc = sensors.radar_altimeter, sp["altitude_agl_m"]
-        vertical = RadarBaroInertialFilter(*args, max(rc.white_variance, 1e-6), ra.noise_percent / 100.0,
-                                           max(1.0, 1.0 / (rc.rate_hz * dt_s)), rc.lag_s, ra.max_height_m,
-                                           TERRAIN_VAR_PER_M, max(sp["nz_g"].bias_sd * G0_MPS2, 1e-6),
-                                           ACCEL_OFFSET_TIME_S)
-    else:
-        vertical = BaroInertialFilter(*args)
+    ra, rc = sensors.radar_altimeter, sp["altitude_agl_m"]
+    vertical = RadarBaroInertialFilter(*args, max(rc.white_variance, 1e-6), ra.noise_percent / 100.0,
+                                       max(1.0, 1.0 / (rc.rate_hz * dt_s)), rc.lag_s, ra.max_height_m,
+                                       TERRAIN_VAR_PER_M, max(sp["nz_g"].bias_sd * G0_MPS2, 1e-6),
+                                       ACCEL_OFFSET_TIME_S)
     w = {k: max(v.white_variance, 1e-14) for k, v in sp.items()}
     return InertialEstimator(dt_s, w["theta_rad"], w["q_radps"], w["vertical_speed_mps"], w["nz_g"],
                              accel_model_sd_mps2=ACCEL_MODEL_SD_MPS2, vertical=vertical)

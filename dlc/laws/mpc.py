@@ -522,6 +522,9 @@ class MPCLaw:
         self._lq_engaged = False
         self._fail_next = 0  # test hook: force this many failed solves
         self._engaged = False
+        # per-step coefficients of the q_g and wind-α lead low-passes (constants of the design)
+        self._a_gust_rate = math.exp(-self.dt_s / design.gust_rate_tau_s) if design.gust_rate_tau_s > 0.0 else 0.0
+        self._a_gust_lead = math.exp(-self.dt_s / self.config.gust_lead_tau_s)
         self._zero()
 
     def _zero(self):
@@ -687,9 +690,9 @@ class MPCLaw:
             # q_g = s / (1 + τ_q s) α_w (frozen field), discretised as a first-order low-pass
             # of the α_w difference quotient; the lead's rate the same with its own τ
             rate = (self.alpha_wind_rad - self._alpha_wind_prev_rad) / self.dt_s
-            a = math.exp(-self.dt_s / d.gust_rate_tau_s)
+            a = self._a_gust_rate
             self.gust_rate_radps = a * self.gust_rate_radps + (1.0 - a) * rate
-            a = math.exp(-self.dt_s / cfg.gust_lead_tau_s)
+            a = self._a_gust_lead
             self.gust_lead_rate_radps = a * self.gust_lead_rate_radps + (1.0 - a) * rate
         self._alpha_wind_prev_rad = self.alpha_wind_rad
         if cfg.gust_model:
