@@ -36,7 +36,7 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from dlc.laws.base import Commands, Measurement, PilotInput, SurfaceLimits, check_rate_hz, ground_alpha_rad
-from dlc.laws.base import plausible
+from dlc.laws.base import plausible, slots_constructor
 from dlc.laws.dlc_front import ENGAGE_TAU_S, DLCFrontEnd, check_sensor_config, is_sensed
 from dlc.laws.monitor import ACTUATOR_TIME_CONSTANT_S
 from dlc.laws.reference_model import GammaReferenceModel, check_omega, feedforward_gains, theta_assist, trajectory_surfaces
@@ -406,6 +406,31 @@ def saturate(u_cmd: np.ndarray, u_prev: np.ndarray, dt_s: float, limits: Surface
     return np.clip(u, limits.lower_rad, limits.upper_rad)
 
 
+_isfinite = math.isfinite
+_commands = slots_constructor(Commands)
+
+
+def _floats(a) -> tuple:
+    """A 1-D array as a tuple of Python floats (the scalar state of :class:`LQLaw`)."""
+    return tuple(float(v) for v in np.asarray(a, dtype=float).reshape(-1))
+
+
+def _state_array(name: str, n: int):
+    """A public array attribute of :class:`LQLaw` kept as ``n`` floats in ``_<name>``: reading
+    it gives a new array, assigning an array (or sequence) sets the floats."""
+    key = "_" + name
+
+    def get(self) -> np.ndarray:
+        return np.array(getattr(self, key))
+
+    def set_(self, value) -> None:
+        v = _floats(value)
+        if len(v) != n:
+            raise ValueError(f"{name} must have {n} elements, got {len(v)}")
+        setattr(self, key, v)
+    return property(get, set_, doc=f"{name} (a new array per read; stored as {n} floats)")
+
+
 class LQLaw:
     """The LQ DLC law as a :class:`dlc.laws.base.Law`.
 
@@ -419,7 +444,28 @@ class LQLaw:
     Attributes
     ----------
     invalid_count : updates with a non-finite measurement (commands held)
+
+    The per-step update is scalar code (issue 10): the state is kept as floats, the gains
+    (``design.L``, ``Li``, ``Kaw``, ``Rf``, ``u_per_gamma``, ``u_per_speed``, ``reference_ff``,
+    the design model's α and q rows) and the limits are bound as floats at construction, and
+    the 2×3 / 2×2 products are written out. The array attributes (``xi``, ``u0``,
+    ``u_unsat``, ``u_demand``, ``u_sat``, ``x``, ``gamma_model``, ``u_ff``, ``u_transient``,
+    ``x_ref_theta``) are properties over those floats. The same law as the NumPy
+    formulation to rounding: NumPy's products go through OpenBLAS kernels that fuse
+    multiply-adds (and the trajectory's 2×2 solve through LAPACK), which Python's floats do
+    not; ``tests/lq_scalar_test.py`` keeps the NumPy formulation and compares.
     """
+
+    xi = _state_array("xi", 2)
+    u0 = _state_array("u0", 2)
+    u_unsat = _state_array("u_unsat", 2)
+    u_demand = _state_array("u_demand", 2)
+    u_sat = _state_array("u_sat", 2)
+    x = _state_array("x", 3)
+    gamma_model = _state_array("gamma_model", 3)
+    u_ff = _state_array("u_ff", 2)
+    u_transient = _state_array("u_transient", 2)
+    x_ref_theta = _state_array("x_ref_theta", 3)
 
     def __init__(self, design: LQDesign, name: str = "lq", reserve: CanardReserveConfig | None = None):
         if not isinstance(design, LQDesign):
@@ -454,6 +500,53 @@ class LQLaw:
         if reserve is None:  # with the governor: both keep canard headroom (the demos of saturation turn both off)
             reserve = CanardReserveConfig(enabled=bool(self.config.governor))
         self.reserve = CanardReserve.from_model(design.model, self.config.limits, reserve)
+        self._bind()
+
+    def _bind(self) -> None:
+        """The design's gains and the limits as floats for the scalar update (from the design
+        and config objects, never copied constants)."""
+        d, cfg, lim = self.design, self.config, self.config.limits
+        dt = self.dt_s
+        self._L = tuple(_floats(row) for row in np.asarray(d.L, dtype=float))
+        self._Li = tuple(_floats(row) for row in np.asarray(d.Li, dtype=float))
+        self._Kaw = tuple(_floats(row) for row in np.asarray(d.Kaw, dtype=float))
+        # Rf @ r with r = [rα, 0, 0] (rq = 0, rθ = 0 on both paths): its first column times rα
+        self._Rf0 = _floats(np.asarray(d.Rf, dtype=float)[:, 0])
+        upg = _floats(d.u_per_gamma)
+        self._upg0 = upg[0]
+        lo, hi = _floats(lim.lower_rad), _floats(lim.upper_rad)
+        self._lo, self._hi = lo, hi
+        du = lim.rate_radps * dt
+        self._du = (du, du)
+        h = math.radians(cfg.canard_headroom_deg)  # the governor's canard headroom
+        self._gov_hi, self._gov_lo = hi[0] - h, lo[0] + h
+        self._gov_k = dt * cfg.governor_per_s
+        h = math.radians(cfg.gust_canard_headroom_deg)  # the gust feed-forward's canard headroom
+        self._gust_lo, self._gust_hi = lo[0] + h, hi[0] - h
+        gf = cfg.gust_feedforward
+        self._gust_ff = gf > 0.0
+        self._gust_k = (-gf * upg[0], -gf * upg[1]) if gf > 0.0 else (0.0, 0.0)
+        self._ground_alpha = gf > 0.0 or cfg.alpha_over_ground
+        self._gust_lag = 1.0 if cfg.gust_lag_s <= 0.0 else min(dt / cfg.gust_lag_s, 1.0)
+        self._speed_k = (0.0, 0.0)
+        if self.speed_gust is not None:
+            kv = cfg.sensed_airspeed_gust_feedforward
+            ups = _floats(d.u_per_speed)
+            self._speed_k = (-kv * ups[0], -kv * ups[1])
+        self._ref_ff = None
+        if self.reference is not None:
+            ff = np.asarray(d.reference_ff, dtype=float)
+            self._ref_ff = tuple(_floats(row) for row in ff)
+            # trajectory_surfaces: δ = B_αq⁻¹ (ẋ_ref[α, q] − A_αq x_ref)
+            A = np.asarray(d.model.A, dtype=float)
+            B = np.asarray(d.model.B, dtype=float)
+            self._traj_A = tuple(_floats(row) for row in A[:2])
+            self._traj_Binv = tuple(_floats(row) for row in np.linalg.inv(B[:2, :2]))
+        self._theta_k = float(cfg.sensed_reference_theta_gain)
+        self._theta_w = float(cfg.sensed_reference_theta_washout_radps)
+        self._holds = bool(cfg.sensed_reserve_holds_integrators)
+        self._alpha_over_ground = bool(cfg.alpha_over_ground)
+        self._governor = bool(cfg.governor)
 
     def _zero_state(self):
         self.xi = np.zeros(2)
@@ -508,9 +601,9 @@ class LQLaw:
         # bumpless: −L x − Li xi = 0 at engage
         self.xi = -np.linalg.solve(self.design.Li, self.design.L @ x)
         self.x = x
-        self.u_unsat = self.u0.copy()
-        self.u_demand = self.u0.copy()
-        self.u_sat = self.u0.copy()
+        self.u_unsat = self.u0
+        self.u_demand = self.u0
+        self.u_sat = self.u0
         if self.speed_gust is not None:  # the steady wind at engage is trimmed (engage-filtered, never one sample)
             v0 = self.speed_gust.engage_mps
             self.airspeed_gust0_mps = v0 if math.isfinite(v0) else math.nan
@@ -527,123 +620,168 @@ class LQLaw:
                 self.invalid_count += 1
                 return self._commands()
             return self._update_sensed(meas, pilot)
-        d = self.design
         if not plausible(meas):  # NaN or a finite but absurd α, q, θ, γ: held, not integrated
             self.invalid_count += 1
             return self._commands()
+        dt = self.dt_s
         a_trim = self.alpha_trim.update(meas.alpha_trim_rad)  # holds on NaN
-        self.gamma_ref_rad = self.stick.update(pilot.pitch_stick, self.dt_s)
+        self.gamma_ref_rad = self.stick.update(pilot.pitch_stick, dt)
         self.gamma_ref_eff_rad = self._govern(self.gamma_ref_rad - self.gamma0_rad) + self.gamma0_rad
+        theta = meas.theta_rad
         # integrators, forward Euler with last step's saturation error (eq. 4.4, 4.9)
-        e = np.array([self.theta0_rad - meas.theta_rad, self.gamma_ref_eff_rad - meas.gamma_rad])
-        self.xi = self.xi + self.dt_s * (e + d.Kaw @ (self.u_unsat - self.u_sat))
-        cfg = self.config
+        self._integrate(self.theta0_rad - theta, self.gamma_ref_eff_rad - meas.gamma_rad)
         alpha = meas.alpha_rad
-        if cfg.gust_feedforward > 0.0 or cfg.alpha_over_ground:
+        if self._ground_alpha:
             a_gnd = ground_alpha_rad(meas)
-            if math.isfinite(a_gnd):
-                if cfg.alpha_over_ground:
+            if _isfinite(a_gnd):
+                if self._alpha_over_ground:
                     alpha = a_gnd
-                lag = 1.0 if cfg.gust_lag_s <= 0.0 else min(self.dt_s / cfg.gust_lag_s, 1.0)
-                self.alpha_wind_rad += lag * ((meas.alpha_rad - a_gnd) - self.alpha_wind_rad)
-        x = np.array([alpha - a_trim, meas.q_radps, meas.theta_rad - self.theta0_rad])
-        self.x = x
-        r_theta = 0.0
-        r_gamma = self.gamma_ref_eff_rad - self.gamma0_rad  # deviation from γ at engage
-        r = np.array([r_theta - r_gamma, 0.0, r_theta])  # eq. 4.6: rα = rθ − rγ, rq = 0
-        return self._control(x, r)
+                self.alpha_wind_rad += self._gust_lag * ((meas.alpha_rad - a_gnd) - self.alpha_wind_rad)
+        x0, x1, x2 = self._x = (alpha - a_trim, meas.q_radps, theta - self.theta0_rad)
+        r0 = 0.0 - (self.gamma_ref_eff_rad - self.gamma0_rad)  # eq. 4.6: rα = rθ − rγ, rq = 0, rθ = 0
+        f0, f1, f2 = self._Rf0
+        return self._control(x0 + f0 * r0, x1 + f1 * r0, x2 + f2 * r0, False)
+
+    def _integrate(self, e0: float, e1: float) -> None:
+        """xi += dt (e + Kaw (u_unsat − u_sat)) (eq. 4.4, 4.9)."""
+        (k00, k01), (k10, k11) = self._Kaw
+        uu0, uu1 = self._u_unsat
+        us0, us1 = self._u_sat
+        d0, d1 = uu0 - us0, uu1 - us1
+        xi0, xi1 = self._xi
+        dt = self.dt_s
+        self._xi = (xi0 + dt * (e0 + (k01 * d1 + k00 * d0)), xi1 + dt * (e1 + (k11 * d1 + k10 * d0)))
 
     def _update_sensed(self, meas: Measurement, pilot: PilotInput) -> Commands:
         """:meth:`update` on sensed signals: θ̂, γ̂, α̂_ground of the rate-aided INS
         estimator and the complementary wind α (:class:`DLCFrontEnd`), the same law."""
-        d = self.design
-        cfg = self.config
         theta, gamma, a_gnd, a_w = self.front.signals(meas)
-        if not all(math.isfinite(v) for v in (theta, gamma, a_gnd, meas.q_radps)):
+        q = meas.q_radps
+        if not (_isfinite(theta) and _isfinite(gamma) and _isfinite(a_gnd) and _isfinite(q)):
             self.invalid_count += 1
             return self._commands()
+        dt = self.dt_s
         a_trim = self.alpha_trim.update(meas.alpha_trim_rad)  # holds on NaN
-        self.gamma_ref_rad = self.stick.update(pilot.pitch_stick, self.dt_s)
+        self.gamma_ref_rad = self.stick.update(pilot.pitch_stick, dt)
         if self.reference is not None:
             # two degrees of freedom: the reference model's trajectory, governed after the model (the
             # governor then acts on the canard at once, through the feedforward's N_γ, as without a model)
-            g = self.gamma_model = self.reference.update(self.gamma_ref_rad - self.gamma0_rad)
-            dgam = self._govern(float(g[0]))
-            self.u_ff = d.reference_ff @ np.array([dgam, g[1], g[2]])
-            self.u_transient = d.reference_ff[:, 1:] @ g[1:]
-            if cfg.sensed_reference_theta_gain > 0.0:  # the θ part of the trajectory (reference_model.theta_assist)
-                ww = cfg.sensed_reference_theta_washout_radps
-                self.theta_washout += self.dt_s * (float(g[1]) - ww * self.theta_washout)  # ẇ = γ̇m − ω_w w
-                th_r, thd_r, thdd_r = theta_assist(cfg.sensed_reference_theta_gain, ww, self.theta_washout, g)
-                x_th = np.array([th_r, thd_r, th_r])  # its part of x_ref: α = θr (− Δγ), q = θ̇r, θ = θr
-                du = trajectory_surfaces(d.model, x_th, np.array([thd_r, thdd_r, thd_r]))
-                self.u_ff = self.u_ff + du
-                self.u_transient = self.u_transient + du
-                self.x_ref_theta = x_th
+            g = self._gamma_model = self.reference.update_scalar(self.gamma_ref_rad - self.gamma0_rad)
+            g0, g1, g2 = g
+            dgam = self._govern(g0)
+            (a00, a01, a02), (a10, a11, a12) = self._ref_ff
+            t0, t1 = a02 * g2 + a01 * g1, a12 * g2 + a11 * g1  # reference_ff[:, 1:] @ [γ̇m, γ̈m]
+            uf0, uf1 = (a01 * g1 + a00 * dgam) + a02 * g2, (a11 * g1 + a10 * dgam) + a12 * g2  # reference_ff @ [Δγ, γ̇m, γ̈m]
+            if self._theta_k > 0.0:  # the θ part of the trajectory (reference_model.theta_assist)
+                ww = self._theta_w
+                tw = self.theta_washout = self.theta_washout + dt * (g1 - ww * self.theta_washout)  # ẇ = γ̇m − ω_w w
+                th_r, thd_r, thdd_r = theta_assist(self._theta_k, ww, tw, g)
+                # its part of x_ref: α = θr (− Δγ), q = θ̇r, θ = θr; δ = B_αq⁻¹ (ẋ_ref[α, q] − A_αq x_ref)
+                (p00, p01, p02), (p10, p11, p12) = self._traj_A
+                b0 = thd_r - (p01 * thd_r + p00 * th_r + p02 * th_r)
+                b1 = thdd_r - (p11 * thd_r + p10 * th_r + p12 * th_r)
+                (m00, m01), (m10, m11) = self._traj_Binv
+                du0, du1 = m01 * b1 + m00 * b0, m11 * b1 + m10 * b0
+                uf0, uf1 = uf0 + du0, uf1 + du1
+                t0, t1 = t0 + du0, t1 + du1
+                self._x_ref_theta = (th_r, thd_r, th_r)
+            self._u_ff = (uf0, uf1)
+            self._u_transient = (t0, t1)
             self.gamma_ref_eff_rad = dgam + self.gamma0_rad
         else:
             self.gamma_ref_eff_rad = self._govern(self.gamma_ref_rad - self.gamma0_rad) + self.gamma0_rad
-        e = np.array([self.theta0_rad + self.x_ref_theta[2] - theta, self.gamma_ref_eff_rad - gamma])
-        if not (cfg.sensed_reserve_holds_integrators and self.reserve.active):
-            self.xi = self.xi + self.dt_s * (e + d.Kaw @ (self.u_unsat - self.u_sat))
+        xr0, xr1, xr2 = self._x_ref_theta
+        if not (self._holds and self.reserve.active):
+            self._integrate(self.theta0_rad + xr2 - theta, self.gamma_ref_eff_rad - gamma)
         # else conditional integration: the integrators hold while the reserve holds the canard (last sample)
         self.alpha_wind_rad = a_w - self.front.alpha_wind0_rad  # change since engage (the rest is trimmed)
         if self.speed_gust is not None:
             dv = self.speed_gust.update(meas)
-            if not math.isfinite(self.airspeed_gust0_mps):
+            if not _isfinite(self.airspeed_gust0_mps):
                 self.airspeed_gust0_mps = dv  # engaged without pre-engage samples
-            if math.isfinite(dv):
+            if _isfinite(dv):
                 self.airspeed_gust_mps = dv - self.airspeed_gust0_mps
-        alpha = a_gnd if cfg.alpha_over_ground else a_gnd + a_w
-        x = np.array([alpha - a_trim, meas.q_radps, theta - self.theta0_rad])
-        self.x = x
+        alpha = a_gnd if self._alpha_over_ground else a_gnd + a_w
+        x0, x1, x2 = self._x = (alpha - a_trim, q, theta - self.theta0_rad)
         r_gamma = self.gamma_ref_eff_rad - self.gamma0_rad
         if self.reference is not None:  # feedback on x − x_ref, x_ref = [−Δγm, 0, 0]; plus the feedforward
-            return self._control(x + np.array([r_gamma, 0.0, 0.0]) - self.x_ref_theta, None)
-        r = np.array([-r_gamma, 0.0, 0.0])  # eq. 4.6 with rθ = 0
-        return self._control(x, r)
+            return self._control((x0 + r_gamma) - xr0, (x1 + 0.0) - xr1, (x2 + 0.0) - xr2, True)
+        f0, f1, f2 = self._Rf0  # eq. 4.6 with rθ = 0: r = [−rγ, 0, 0]
+        r0 = -r_gamma
+        return self._control(x0 + f0 * r0, x1 + f1 * r0, x2 + f2 * r0, False)
 
-    def _control(self, x: np.ndarray, r: np.ndarray) -> Commands:
-        """The law's output from the state deviation ``x`` and reference ``r`` (both paths, exact
-        and sensed): eq. 4.5, the gust feedforward, the canard reserve, then rate and position
-        saturation (the anti-windup integrator uses u_unsat − u_sat on the next sample)."""
-        d, cfg = self.design, self.config
-        if r is None:  # two degrees of freedom: x is already the deviation from the model's trajectory
-            u = self.u0 + self.u_ff - d.L @ x - d.Li @ self.xi
-        else:
-            u = self.u0 - d.L @ (x + d.Rf @ r) - d.Li @ self.xi  # eq. 4.5
-        ff = -cfg.gust_feedforward * d.u_per_gamma * self.alpha_wind_rad if cfg.gust_feedforward > 0.0 else None
+    def _control(self, v0: float, v1: float, v2: float, two_dof: bool) -> Commands:
+        """The law's output from the feedback vector v (both paths, exact and sensed): eq. 4.5
+        (v = x + Rf r; with ``two_dof`` v is the deviation from the model's trajectory and the
+        feedforward u_ff is added), the gust feedforward, the canard reserve, then rate and
+        position saturation (the anti-windup integrator uses u_unsat − u_sat on the next sample)."""
+        (l00, l01, l02), (l10, l11, l12) = self._L
+        (n00, n01), (n10, n11) = self._Li
+        i0, i1 = self._xi
+        c0, c1 = self._u0
+        if two_dof:
+            f0, f1 = self._u_ff
+            c0, c1 = c0 + f0, c1 + f1
+        u_c = (c0 - ((l01 * v1 + l00 * v0) + l02 * v2)) - (n01 * i1 + n00 * i0)
+        u_e = (c1 - ((l11 * v1 + l10 * v0) + l12 * v2)) - (n11 * i1 + n10 * i0)
+        gust = self._gust_ff
+        if gust:
+            a_w = self.alpha_wind_rad
+            k0, k1 = self._gust_k
+            ff0, ff1 = k0 * a_w, k1 * a_w
         if self.speed_gust is not None:  # the sensed law's airspeed-gust feed-forward
-            fv = -cfg.sensed_airspeed_gust_feedforward * d.u_per_speed * self.airspeed_gust_mps
-            ff = fv if ff is None else ff + fv
-        if ff is not None:
-            u = u + self._limit_gust_ff(u, ff)
-        if not np.all(np.isfinite(u)):
+            dv = self.airspeed_gust_mps
+            k0, k1 = self._speed_k
+            if gust:
+                ff0, ff1 = ff0 + k0 * dv, ff1 + k1 * dv
+            else:
+                ff0, ff1 = k0 * dv, k1 * dv
+            gust = True
+        if gust:
+            s = self._gust_scale(u_c, ff0)
+            if s is not None:
+                ff0, ff1 = ff0 * s, ff1 * s
+            u_c, u_e = u_c + ff0, u_e + ff1
+        if not (_isfinite(u_c) and _isfinite(u_e)):
             self.invalid_count += 1
             return self._commands()
-        self.u_demand = u  # the total demand, before the reserve (what the governor watches)
-        u = self.reserve.apply(u)  # pitch balance first: canard demand beyond its reserve moved to the elevator
-        self.u_unsat = u
-        self.u_sat = saturate(u, self.u_sat, self.dt_s, cfg.limits)
-        return self._commands()
+        self._u_demand = (u_c, u_e)  # the total demand, before the reserve (what the governor watches)
+        # pitch balance first: canard demand beyond its reserve moved to the elevator
+        u_c, u_e = self._u_unsat = self.reserve.apply_scalar(u_c, u_e)
+        # rate limit about the last saturated command, then the position limits (saturate())
+        p0, p1 = self._u_sat
+        r0, r1 = self._du
+        lo0, lo1 = self._lo
+        hi0, hi1 = self._hi
+        a, b = p0 - r0, p0 + r0
+        u_c = a if u_c < a else b if u_c > b else u_c
+        u_c = lo0 if u_c < lo0 else hi0 if u_c > hi0 else u_c
+        a, b = p1 - r1, p1 + r1
+        u_e = a if u_e < a else b if u_e > b else u_e
+        u_e = lo1 if u_e < lo1 else hi1 if u_e > hi1 else u_e
+        self._u_sat = (u_c, u_e)
+        return _commands(u_c, u_e, None, None, None)
+
+    def _gust_scale(self, c: float, f: float):
+        """The scale s ∈ [0, 1] of the gust feed-forward (None: 1, unscaled) that keeps the canard
+        command c + s·f ``gust_canard_headroom_deg`` inside the canard limits (s = 0 when the
+        feedback alone is already outside); sets ``gust_ff_scale``."""
+        if f > 0.0:
+            room = self._gust_hi - c
+        elif f < 0.0:
+            room = c - self._gust_lo
+        else:
+            return None
+        scale = min(max(room / abs(f), 0.0), 1.0)
+        self.gust_ff_scale = scale
+        return scale
 
     def _limit_gust_ff(self, u_fb: np.ndarray, ff: np.ndarray) -> np.ndarray:
         """``ff`` scaled by s ∈ [0, 1] so that the canard command u_fb + s·ff
         stays ``gust_canard_headroom_deg`` inside the canard limits (s = 0 when
         the feedback alone is already outside)."""
-        lim = self.config.limits
-        h = math.radians(self.config.gust_canard_headroom_deg)
-        lo, hi = lim.lower_rad[0] + h, lim.upper_rad[0] - h
-        c, f = float(u_fb[0]), float(ff[0])
-        if f > 0.0:
-            room = hi - c
-        elif f < 0.0:
-            room = c - lo
-        else:
-            return ff
-        scale = min(max(room / abs(f), 0.0), 1.0)
-        self.gust_ff_scale = scale
-        return ff * scale
+        s = self._gust_scale(float(u_fb[0]), float(ff[0]))
+        return ff if s is None else ff * s
 
     def set_stick_mode(self, mode: str) -> None:
         """Switch the stick mode in flight ("delta" | "setpoint"); set-point →
@@ -658,65 +796,71 @@ class LQLaw:
         scaled by the steady-state canard per γ (``u_per_gamma``), and
         shrinks again when the canard is back inside: ġ = k (δc − δc_soft) / |∂δc/∂γ|,
         0 ≤ g ≤ |Δγ_cmd|. Returns the governed Δγ reference [rad]."""
-        cfg = self.config
-        if not cfg.governor or dgamma_cmd == 0.0:
+        if not self._governor or dgamma_cmd == 0.0:
             self.governor_rad = 0.0
             return dgamma_cmd
         dirn = math.copysign(1.0, dgamma_cmd)
         if dirn != self._governor_dir:  # a reversal starts ungoverned
             self.governor_rad = 0.0
             self._governor_dir = dirn
-        gain = float(self.design.u_per_gamma[0])
+        gain = self._upg0
         if gain == 0.0:
             return dgamma_cmd
         canard_dir = math.copysign(1.0, gain) * dirn  # +1: the canard moves TED-positive
-        h = math.radians(cfg.canard_headroom_deg)  # on the total demand (before the reserve moves part of it)
-        lim = cfg.limits
-        # the reference model's transient feedforward (γ̇m, γ̈m terms) is not a steady-state demand: left out
-        uc = float(self.u_demand[0]) - float(self.u_transient[0])
+        # on the total demand (before the reserve moves part of it); the reference model's transient
+        # feedforward (γ̇m, γ̈m terms) is not a steady-state demand: left out
+        uc = self._u_demand[0] - self._u_transient[0]
         if canard_dir > 0:
-            excess = uc - (lim.upper_rad[0] - h)
+            excess = uc - self._gov_hi
         else:
-            excess = (lim.lower_rad[0] + h) - uc
-        self.governor_rad += self.dt_s * cfg.governor_per_s * excess / abs(gain)
-        self.governor_rad = min(max(self.governor_rad, 0.0), abs(dgamma_cmd))
-        return dgamma_cmd - dirn * self.governor_rad
+            excess = self._gov_lo - uc
+        g = self.governor_rad + self._gov_k * excess / abs(gain)
+        g = min(max(g, 0.0), abs(dgamma_cmd))
+        self.governor_rad = g
+        return dgamma_cmd - dirn * g
 
     def _commands(self) -> Commands:
-        return Commands(canard_rad=float(self.u_sat[0]), elevator_rad=float(self.u_sat[1]))
+        u_c, u_e = self._u_sat
+        return _commands(u_c, u_e, None, None, None)
 
     def telemetry(self) -> dict:
         """Flat dict for the record: references, unsaturated and saturated
         commands, integrator states, the smoothed α_trim."""
-        return {
+        uu0, uu1 = self._u_unsat
+        us0, us1 = self._u_sat
+        xi0, xi1 = self._xi
+        out = {
             "lq_gamma_ref_rad": float(self.gamma_ref_rad),
             "lq_gamma_ref_governed_rad": float(self.gamma_ref_eff_rad),
             "lq_governor_rad": float(self.governor_rad),
             "lq_theta_ref_rad": float(self.theta0_rad),
-            "lq_canard_unsat_rad": float(self.u_unsat[0]),
-            "lq_elevator_unsat_rad": float(self.u_unsat[1]),
-            "lq_canard_cmd_rad": float(self.u_sat[0]),
-            "lq_elevator_cmd_rad": float(self.u_sat[1]),
-            "lq_i_theta_rads": float(self.xi[0]),
-            "lq_i_gamma_rads": float(self.xi[1]),
+            "lq_canard_unsat_rad": uu0,
+            "lq_elevator_unsat_rad": uu1,
+            "lq_canard_cmd_rad": us0,
+            "lq_elevator_cmd_rad": us1,
+            "lq_i_theta_rads": xi0,
+            "lq_i_gamma_rads": xi1,
             "lq_alpha_trim_smooth_rad": float(self.alpha_trim.value),
-            "lq_dalpha_rad": float(self.x[0]),
+            "lq_dalpha_rad": self._x[0],
             "lq_alpha_wind_rad": float(self.alpha_wind_rad),
             "lq_airspeed_gust_mps": float(self.airspeed_gust_mps),
             "lq_gust_ff_scale": float(self.gust_ff_scale),
-            **self._reference_telemetry(),
-            **self.front.telemetry("lq"),
         }
+        if self.reference is not None:  # the reference model's γ and feedforward
+            out["lq_gamma_model_rad"] = self.gamma0_rad + self._gamma_model[0]
+            out["lq_theta_model_rad"] = self.theta0_rad + self._x_ref_theta[2]
+            out["lq_canard_ff_rad"], out["lq_elevator_ff_rad"] = self._u_ff
+        out.update(self.front.telemetry("lq"))
+        return out
 
     def _reference_telemetry(self) -> dict:
         """The reference model's γ and feedforward (only when the law has a reference model)."""
         if self.reference is None:
             return {}
-        return {"lq_gamma_model_rad": float(self.gamma0_rad + self.gamma_model[0]),
-                "lq_theta_model_rad": float(self.theta0_rad + self.x_ref_theta[2]),
-                "lq_canard_ff_rad": float(self.u_ff[0]),
-                "lq_elevator_ff_rad": float(self.u_ff[1])}
-
+        return {"lq_gamma_model_rad": float(self.gamma0_rad + self._gamma_model[0]),
+                "lq_theta_model_rad": float(self.theta0_rad + self._x_ref_theta[2]),
+                "lq_canard_ff_rad": float(self._u_ff[0]),
+                "lq_elevator_ff_rad": float(self._u_ff[1])}
 
 # ---------------------------------------------------------------------------
 # law set "lq" (dlc.laws.registry): [LQLaw, AutoThrottle, LateralLaw]

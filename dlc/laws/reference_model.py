@@ -45,6 +45,8 @@ import numpy as np
 
 from dlc.linear_model import LinearModel
 
+_isfinite = math.isfinite
+
 
 def check_omega(omega_radps: float, name: str = "omega_radps") -> None:
     """ValueError unless ``omega_radps`` is 0 (off) or a finite value in [0.2, 50] rad/s."""
@@ -136,8 +138,22 @@ class GammaReferenceModel:
         self._Ac, self._Bc = Ac, Bc.reshape(n)
         self._A = np.asarray(Ad)
         self._B = np.asarray(Bd).reshape(n)
+        # the scalar form of update (update_scalar): the same matrices as floats
+        self._A_rows = tuple(tuple(float(v) for v in row) for row in self._A)
+        self._B_t = tuple(float(v) for v in self._B)
+        self._acc_row = tuple(float(v) for v in self._Ac[-1])
+        self._acc_b = float(self._Bc[-1])
         self.state = np.zeros(n)
         self._r = 0.0
+
+    @property
+    def state(self) -> np.ndarray:
+        """The model's state (a new array per read)."""
+        return np.array(self._s)
+
+    @state.setter
+    def state(self, value) -> None:
+        self._s = tuple(float(v) for v in np.asarray(value, dtype=float).reshape(-1))
 
     def reset(self) -> None:
         """At rest at Δγ = 0 (engage)."""
@@ -155,3 +171,27 @@ class GammaReferenceModel:
             return self.state.copy()
         acc = float(self._Ac[-1] @ self.state + self._Bc[-1] * self._r)
         return np.array([self.state[0], self.state[1], acc])
+
+    def update_scalar(self, dgamma_ref_rad: float) -> tuple[float, float, float]:
+        """:meth:`update` in scalar form (the per-step path of the LQ law): returns
+        (Δγm, γ̇m, γ̈m) as floats. The same model to rounding (:meth:`update`'s products go
+        through NumPy/OpenBLAS, which fuses multiply-adds)."""
+        s = self._s
+        if _isfinite(dgamma_ref_rad):
+            r = self._r = float(dgamma_ref_rad)
+            b = self._B_t
+            if self.order == 3:
+                (a00, a01, a02), (a10, a11, a12), (a20, a21, a22) = self._A_rows
+                s0, s1, s2 = s
+                s = self._s = ((a01 * s1 + a00 * s0 + a02 * s2) + b[0] * r,
+                               (a11 * s1 + a10 * s0 + a12 * s2) + b[1] * r,
+                               (a21 * s1 + a20 * s0 + a22 * s2) + b[2] * r)
+            else:
+                (a00, a01), (a10, a11) = self._A_rows
+                s0, s1 = s
+                s = self._s = ((a01 * s1 + a00 * s0) + b[0] * r, (a11 * s1 + a10 * s0) + b[1] * r)
+        if self.order == 3:
+            return s
+        c0, c1 = self._acc_row
+        s0, s1 = s
+        return s0, s1, (c1 * s1 + c0 * s0) + self._acc_b * self._r

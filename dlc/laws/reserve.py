@@ -81,6 +81,16 @@ class CanardReserve:
         self.active, self.moved_rad = False, 0.0
         if not self.config.enabled or self.c_lo <= c <= self.c_hi:
             return u
+        return np.array(self._split(c, e))
+
+    def apply_scalar(self, c: float, e: float) -> tuple[float, float]:
+        """:meth:`apply` on floats: ``(δc, δe)`` [rad] → ``(δc', δe')`` (the per-step form)."""
+        self.active, self.moved_rad = False, 0.0
+        if not self.config.enabled or self.c_lo <= c <= self.c_hi:
+            return c, e
+        return self._split(c, e)
+
+    def _split(self, c: float, e: float) -> tuple[float, float]:
         target = self.c_hi if c > self.c_hi else self.c_lo
         dc = c - target
         e2 = e + self.ratio * dc
@@ -89,4 +99,4 @@ class CanardReserve:
         rest = dc - (e2 - e) / self.ratio if self.ratio != 0.0 else dc
         c2 = target + rest
         self.active, self.moved_rad = True, c - c2
-        return np.array([c2, e2])
+        return c2, e2
