@@ -75,6 +75,7 @@ import numpy as np
 import scipy.linalg
 
 from dlc.laws.base import Commands, Measurement, PilotInput, SurfaceLimits, check_number, check_rate_hz, ground_alpha_rad
+from dlc.laws.base import slots_constructor
 from dlc.laws.fastmpc.problem import M_THETA_GAMMA, build_problem
 from dlc.laws.fastmpc.solver import STATUS_MAX_ITER, STATUS_NAMES, FastMPCSolver
 from dlc.laws.dlc_front import DLCFrontEnd, check_sensor_config, is_sensed
@@ -84,6 +85,13 @@ from dlc.laws.estimation import Lowpass2
 from dlc.laws.trim_alpha import DEFAULT_WINDOW, check_window
 from dlc.linear_model import LinearModel, pitch_model
 from dlc.pilot.stick import StickConfig
+
+try:  # np.clip's ufunc (np.clip adds a Python wrapper of about 1.3 µs per call on 2-vectors)
+    from numpy._core.umath import clip as _clip
+except ImportError:  # pragma: no cover - other NumPy layouts
+    _clip = np.clip
+_isfinite = math.isfinite
+_commands = slots_constructor(Commands)
 
 #: state names of the prediction model (eq. 2.4)
 STATES = ("alpha_rad", "q_radps", "theta_rad")
@@ -533,6 +541,7 @@ class MPCLaw:
         self.xe = np.zeros(2 * self.nx + self.ng)  # [x̂; d̂; d̂_γ]
         self.u_dev = np.zeros(2)  # applied command, deviation from u0
         self.u0 = np.zeros(2)
+        self._lo_dev, self._hi_dev = self._limits_dev()
         self.theta0_rad = 0.0
         self.gamma0_rad = 0.0
         self.alpha_bias_rad = 0.0
@@ -608,6 +617,7 @@ class MPCLaw:
         self.solver.reset()
         # the QP works in deviations from u0: its amplitude limits are the surface
         # travel about the positions at engage (not the absolute travel)
+        self._lo_dev, self._hi_dev = self._limits_dev()  # constant while engaged (u0 is)
         self.solver.set_amplitude_limits(*self._limits_dev())
         self._lq_engaged = False
         self._engaged = True
@@ -657,15 +667,15 @@ class MPCLaw:
             y += [meas.canard_rad - self.u0[0], meas.elevator_rad - self.u0[1]]
         if self.ng:
             y.append(gamma - self.gamma0_rad)  # measured Δγ (relative to the ground)
-        y = np.array(y)
-        if not np.all(np.isfinite(y)):
+        if not all(map(_isfinite, y)):
             self.invalid_count += 1
             return self._commands()
+        y = np.array(y)
         nx = self.nx
         self.x_meas = y[:nx]
         # Kalman: measurement update of the prediction made last sample (4.18)
         xe = self.xe + d.M_kf @ (y - d.Ce @ self.xe)
-        if not np.all(np.isfinite(xe)):
+        if not np.isfinite(xe).all():
             self.invalid_count += 1
             xe = np.concatenate([y[:nx], np.zeros(nx + self.ng)])
         self.xe = xe
@@ -705,7 +715,7 @@ class MPCLaw:
         rhs = np.concatenate([-d_hat, [r_theta - r_gamma, 0.0, r_theta]])
         t = d.T_target @ rhs
         xr, ur = t[:nx], t[nx:]
-        lo, hi = self._limits_dev()
+        lo, hi = self._lo_dev, self._hi_dev  # self._limits_dev(), made at reset
         # the target's canard kept inside its reserve (pitch balance first, the reference
         # gives way; dlc.laws.mpc_reserve), then clipped into the amplitude limits
         xr, ur = self.reserve.apply(xr, ur, rhs, lo, hi)
@@ -728,7 +738,7 @@ class MPCLaw:
         u_new = None
         if ok:
             plan = self.solver.plan_u()
-            if np.all(np.isfinite(plan)):
+            if np.isfinite(plan).all():
                 u_new = plan[0]
                 self._plan = plan
                 self._plan_next = 1
@@ -741,8 +751,8 @@ class MPCLaw:
             self._lq_engaged = False
         # the applied command always meets the rate (vs last applied) and position limits
         du = self.config.limits.rate_radps * self.dt_s
-        u = np.clip(u_new, u_prev - du, u_prev + du)
-        u = np.clip(u, lo, hi)
+        u = _clip(u_new, u_prev - du, u_prev + du)  # np.clip's ufunc, without its Python wrapper
+        u = _clip(u, lo, hi)
         self.u_dev = u
         # Kalman time update with the applied command (4.18) (and the measured gust)
         self.xe = d.Ae @ self.xe + d.Be @ u
@@ -800,7 +810,7 @@ class MPCLaw:
 
     def _commands(self) -> Commands:
         u = self.u0 + self.u_dev
-        return Commands(canard_rad=float(u[0]), elevator_rad=float(u[1]))
+        return _commands(float(u[0]), float(u[1]), None, None, None)
 
     def telemetry(self) -> dict:
         """Flat dict for the record."""

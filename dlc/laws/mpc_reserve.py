@@ -31,6 +31,11 @@ import math
 
 import numpy as np
 
+try:  # np.clip's ufunc, without the Python wrapper (the per-step path)
+    from numpy._core.umath import clip as _clip
+except ImportError:  # pragma: no cover - other NumPy layouts
+    _clip = np.clip
+
 from dlc.laws.reserve import CanardReserveConfig
 
 
@@ -114,8 +119,8 @@ class TargetReserve:
             if c > c_hi or c < c_lo:
                 uc = c_hi if c > c_hi else c_lo
                 t = self._T_c @ (rhs - self._col_c * uc)
-                if np.all(np.isfinite(t)):
+                if np.isfinite(t).all():
                     xr = t[:self.nx]
                     ur = np.array([uc, t[self.nx]])
                     self.active = True
-        return xr, np.clip(ur, lo, hi)
+        return xr, _clip(ur, lo, hi)

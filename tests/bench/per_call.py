@@ -58,6 +58,10 @@ def main() -> int:
     vals = [tuple(getattr(m, f) for f in Measurement.__dataclass_fields__) for m in ms]
     n = len(seq)
     lq, mpc = build_laws("lq", sim, trim)[0], build_laws("mpc", sim, trim)[0]
+    from dlc.sensors import sensor_config
+
+    lq_s = build_laws("lq", sim, trim, sensor_config=sensor_config("typical"))[0]
+    mpc_s = build_laws("mpc", sim, trim, sensor_config=sensor_config("typical"))[0]
     dt = 1 / 120
 
     def t_pilot():
@@ -113,7 +117,8 @@ def main() -> int:
             mv()
 
     cases = {"pilot_model (dlc)": t_pilot, "pilot_model (conventional)": t_pilot_conv, "stick_map": t_stick,
-             "autothrottle.update": t_at, "lateral.update": t_lat, "lq.update": t_law(lq),
+             "autothrottle.update": t_at, "lateral.update": t_lat, "lq.update": t_law(lq), "lq.update (typical sensors)": t_law(lq_s),
+             "mpc.update (typical sensors)": t_law(mpc_s),
              "mpc.update (every call a solve)": t_law(mpc), "lq.telemetry": t_tel(lq), "mpc.telemetry": t_tel(mpc),
              "make_measurement": t_mk, "Simulator._meas_values": t_meas_values}
     out = {}
