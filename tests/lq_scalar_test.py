@@ -505,3 +505,43 @@ def test_scalar_lq_equals_the_numpy_law_on_sensed_signals(step_design_model, nam
     assert fast.reference is not None and fast.front.vane_failed_steps > 0
     assert fast.front.guard.invalid_total > 20 and fast.invalid_count > 2 and all(v > 20 for v in stats.values()), stats
     assert worst <= TOL_RAD
+
+
+@pytest.mark.parametrize("order", [2, 3])
+def test_reference_model_scalar_update_equals_the_numpy_update(order):
+    """``GammaReferenceModel.update_scalar`` (the LQ's per-step form) against the NumPy
+    ``update`` over steps, ramps, reversals and NaN references (held)."""
+    rng = np.random.default_rng(order)
+    a, b = GammaReferenceModel(3.4, 1.0 / 120.0, order), GammaReferenceModel(3.4, 1.0 / 120.0, order)
+    worst, moved = 0.0, 0
+    for k in range(4000):
+        r = (0.05, -0.05, float(rng.normal(0.0, 0.03)), math.nan, 0.01 * math.sin(0.01 * k))[(k // 300) % 5]
+        ga = a.update_scalar(r)
+        gb = _reference_model_update(b, r)
+        assert type(ga) is tuple and len(ga) == 3 and all(type(v) is float for v in ga)
+        for x, y in zip(ga, gb):
+            assert abs(x - y) <= TOL_RAD, (k, ga, gb)
+            worst = max(worst, abs(x - y))
+        moved += abs(ga[1]) > 1e-4
+        assert np.array_equal(a.state, np.asarray(ga[:order]))
+    assert moved > 500 and worst <= TOL_RAD
+
+
+def test_reserve_scalar_split_equals_the_array_split():
+    """``CanardReserve.apply_scalar`` gives the floats ``apply`` gives (bit for bit: the same
+    code), with the same ``active`` / ``moved_rad``, inside and beyond both soft limits."""
+    from dlc.laws.base import SurfaceLimits
+
+    res = CanardReserve(-20.0, -15.0, SurfaceLimits(), CanardReserveConfig())
+    rng = np.random.default_rng(5)
+    n_active = 0
+    for _ in range(3000):
+        c, e = float(rng.uniform(-1.2, 0.6)), float(rng.uniform(-0.6, 0.6))
+        out_a = _reserve_apply(res, np.array([c, e]))
+        st = (res.active, res.moved_rad)
+        out_s = res.apply_scalar(c, e)
+        assert (res.active, res.moved_rad) == st and out_s == (float(out_a[0]), float(out_a[1]))
+        out_b = res.apply(np.array([c, e]))
+        assert (res.active, res.moved_rad) == st and np.array_equal(out_b, out_a)
+        n_active += st[0]
+    assert 300 < n_active < 2700

@@ -41,6 +41,8 @@ from dataclasses import dataclass, field
 
 from dlc.laws.base import BASE_RATE_HZ, check_fields
 
+_isfinite = math.isfinite
+
 #: the monitored surfaces, by their FCS names (docs/interface.md)
 SURFACES = ("canard-left", "canard-right", "elevon-left-inner", "elevon-left-outer",
             "elevon-right-inner", "elevon-right-outer", "rudder")
@@ -199,7 +201,7 @@ class ActuatorMonitor:
         """One 120 Hz frame: ``command_deg`` = the surface command written before this
         frame's JSBSim step, ``measured_deg`` = the position read after it. Returns the
         :class:`Failure` in the frame it is declared, else ``None``."""
-        if not math.isfinite(measured_deg):  # a lost position signal is a failure by itself
+        if not _isfinite(measured_deg):  # a lost position signal is a failure by itself
             measured_deg = self.position_deg
             miss = True
         else:
@@ -208,8 +210,9 @@ class ActuatorMonitor:
         h = self.hist
         h.pop(0)
         h.append(measured_deg)
-        c = command_deg if math.isfinite(command_deg) else self.y
-        c = self.lo if c < self.lo else self.hi if c > self.hi else c
+        c = command_deg if _isfinite(command_deg) else self.y
+        lo, hi = self.lo, self.hi
+        c = lo if c < lo else hi if c > hi else c
         self.c = c
         if self.failure is not None:  # refine the kind: a new estimate must hold for a window
             k = self.classify()
@@ -221,28 +224,44 @@ class ActuatorMonitor:
                 if self.cand_n >= self.cfg.window_frames:
                     self.kind, self.cand_n = k, 0
             return None
-        d = c - self.r
+        r0 = self.r
+        d = c - r0
         dr = self.dr
-        r = self.r + (dr if d > dr else -dr if d < -dr else d)
+        r = r0 + (dr if d > dr else -dr if d < -dr else d)
         yp, y2p = self.y, self.y2
-        self.y3 = y3 = self.a3 * (r + self.r) + self.b3 * self.y3
-        self.y = y = self.a * (r + self.r) + self.b * self.y
-        self.y2 = y2 = self.a2 * (r + self.r) + self.b2 * self.y2  # the slowest healthy actuator
+        rs = r + r0
+        self.y3 = y3 = self.a3 * rs + self.b3 * self.y3
+        self.y = y = self.a * rs + self.b * yp
+        self.y2 = y2 = self.a2 * rs + self.b2 * y2p  # the slowest healthy actuator
         self.r = r
         lo_env, hi_env = (y, y2) if y <= y2 else (y2, y)
-        self.residual_deg = (lo_env - measured_deg if measured_deg < lo_env else
-                             hi_env - measured_deg if measured_deg > hi_env else 0.0)
+        self.residual_deg = res = (lo_env - measured_deg if measured_deg < lo_env else
+                                   hi_env - measured_deg if measured_deg > hi_env else 0.0)
         # the active test's residual: the envelope also spans the models one frame earlier (a timing
-        # misfit of up to one frame between the actuator and its model leaves no residual)
-        lo_t = min(lo_env, yp, y2p, y3)
-        hi_t = max(hi_env, yp, y2p, y3)
+        # misfit of up to one frame between the actuator and its model leaves no residual);
+        # min(lo_env, yp, y2p, y3) and max(hi_env, yp, y2p, y3) written out (the builtins' order)
+        lo_t = lo_env
+        if yp < lo_t:
+            lo_t = yp
+        if y2p < lo_t:
+            lo_t = y2p
+        if y3 < lo_t:
+            lo_t = y3
+        hi_t = hi_env
+        if yp > hi_t:
+            hi_t = yp
+        if y2p > hi_t:
+            hi_t = y2p
+        if y3 > hi_t:
+            hi_t = y3
         self.test_residual_deg = (lo_t - measured_deg if measured_deg < lo_t else
                                   hi_t - measured_deg if measured_deg > hi_t else 0.0)
-        if miss or abs(self.residual_deg) > self.cfg.threshold_deg:
+        cfg = self.cfg
+        if miss or abs(res) > cfg.threshold_deg:
             self.count += 1
         elif self.count > 0:
             self.count -= 1
-        if self.count >= self.cfg.persistence_frames:
+        if self.count >= cfg.persistence_frames:
             self.kind = self.classify() or "floating"
             self.failure = Failure(self.surface, self.kind, float(t_s), measured_deg, self.residual_deg)
             return self.failure
@@ -433,8 +452,12 @@ class ActiveTestSignal:
         th = self.w * self.frame
         self.frame += 1
         sn, cs = math.sin(th), math.cos(th)
-        d = tuple(a * sn + b * cs for a, b in zip(self.s, self.c))
-        dq = tuple(a * cs - b * sn for a, b in zip(self.s, self.c))
+        s0, s1, s2, s3, s4, s5 = self.s
+        c0, c1, c2, c3, c4, c5 = self.c
+        d = (s0 * sn + c0 * cs, s1 * sn + c1 * cs, s2 * sn + c2 * cs, s3 * sn + c3 * cs, s4 * sn + c4 * cs,
+             s5 * sn + c5 * cs)
+        dq = (s0 * cs - c0 * sn, s1 * cs - c1 * sn, s2 * cs - c2 * sn, s3 * cs - c3 * sn, s4 * cs - c4 * sn,
+              s5 * cs - c5 * sn)
         return d, dq
 
 
