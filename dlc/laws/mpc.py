@@ -81,6 +81,7 @@ from dlc.laws.dlc_front import DLCFrontEnd, check_sensor_config, is_sensed
 from dlc.laws.mpc_reserve import TargetReserve, target_system
 from dlc.laws.reserve import CanardReserveConfig
 from dlc.laws.estimation import Lowpass2
+from dlc.laws.nz_wind import NzWindAlpha, nz_alpha_coefficients
 from dlc.laws.trim_alpha import DEFAULT_WINDOW, check_window
 from dlc.linear_model import LinearModel, pitch_model
 from dlc.pilot.stick import StickConfig
@@ -168,6 +169,12 @@ class MPCConfig:
         actuators) at the frequencies of the light-turbulence γ variance, and its high-frequency
         gain 1 + T_lead / τ_lead bounds what it adds to the sensor noise. T_lead 0 … 0.5 s
         (0 = off), τ_lead > 0 … 2 s
+    nz_wind : on sensed signals, add the high-frequency wind α the normal accelerometer sees to the
+        vane's (complementary, crossover ``wind_tau_s``: :class:`dlc.laws.nz_wind.NzWindAlpha`,
+        coefficients from the design model's α̇ row; our addition, issue 14, docs/mpc.md)
+    nz_wind_lag_s : first-order smoothing of that accelerometer path [s], 0 … 0.5 (0 = none)
+    sensed_gust_lead_tau_s : ``gust_lead_tau_s`` on sensed signals [s], > 0 … 2 (exact signals keep
+        ``gust_lead_tau_s``)
     wind_tau_s : on sensed signals, time constant of the MPC's complementary wind-α filter [s],
         (0, 2] (:class:`dlc.laws.estimation.WindAlphaEstimator`; the LQ keeps
         :data:`dlc.laws.dlc_front.WIND_TAU_S`)
@@ -235,7 +242,10 @@ class MPCConfig:
     gust_lead_s: float = 0.3
     gust_lead_tau_s: float = 0.6
     gust_rate_span_m: float = 10.0
-    wind_tau_s: float = 0.12
+    wind_tau_s: float = 0.4
+    nz_wind: bool = True
+    nz_wind_lag_s: float = 0.09
+    sensed_gust_lead_tau_s: float = 0.8
     measure_gamma: bool = True
     qn_gamma: float = 1e-7
     rn_gamma: float = 1e-6
@@ -280,6 +290,10 @@ class MPCConfig:
             raise ValueError(f"speed_model must be a bool, got {self.speed_model!r}")
         _finite("speed_cutoff_hz", self.speed_cutoff_hz, 0.05, 0.4 * float(self.rate_hz))
         _finite("wind_tau_s", self.wind_tau_s, 0.0, 2.0, lo_open=True)
+        if not isinstance(self.nz_wind, bool):
+            raise ValueError(f"nz_wind must be a bool, got {self.nz_wind!r}")
+        _finite("nz_wind_lag_s", self.nz_wind_lag_s, 0.0, 0.5)
+        _finite("sensed_gust_lead_tau_s", self.sensed_gust_lead_tau_s, 0.0, 2.0, lo_open=True)
         if not isinstance(self.gust_rate_model, bool):
             raise ValueError(f"gust_rate_model must be a bool, got {self.gust_rate_model!r}")
         _finite("gust_rate_span_m", self.gust_rate_span_m, 1.0, 100.0)
@@ -330,6 +344,8 @@ class MPCDesign:
     E_speed : the same for the airspeed change (``speed_model``)
     E_gust_rate : the same for the wind's pitch rate q_g (``gust_rate_model``)
     gust_rate_tau_s : τ_q = 4 b / (π V) of the q_g filter at the design speed
+    nz_coefficients : (Z_α, Z_q, Z_δc, Z_δe, Z_V) of the design model's α̇ row
+        (:func:`dlc.laws.nz_wind.nz_alpha_coefficients`, for ``nz_wind``)
     """
 
     model: LinearModel
@@ -346,6 +362,7 @@ class MPCDesign:
     E_speed: np.ndarray = None
     E_gust_rate: np.ndarray = None
     gust_rate_tau_s: float = 0.0
+    nz_coefficients: tuple = None
 
 
 def design_mpc(model: LinearModel, config: MPCConfig | None = None) -> MPCDesign:
@@ -442,7 +459,8 @@ def design_mpc(model: LinearModel, config: MPCConfig | None = None) -> MPCDesign
     # least-squares target (3.18)/(4.11)
     Ms, W = target_system(A, B, cfg.target_dyn_weight, cfg.target_q_weight)
     T = np.linalg.pinv(W @ Ms) @ W
-    return MPCDesign(m3, dm, pb, Ae, Be, Ce, M_kf, K_kf, T, cfg, E_gust, E_speed, E_rate, tau_q)
+    return MPCDesign(m3, dm, pb, Ae, Be, Ce, M_kf, K_kf, T, cfg, E_gust, E_speed, E_rate, tau_q,
+                     nz_alpha_coefficients(model))
 
 
 def sensed_measurement_variances(sensors, dt_s: float, speed_mps: float) -> dict[str, float]:
@@ -524,7 +542,12 @@ class MPCLaw:
         self._engaged = False
         # per-step coefficients of the q_g and wind-α lead low-passes (constants of the design)
         self._a_gust_rate = math.exp(-self.dt_s / design.gust_rate_tau_s) if design.gust_rate_tau_s > 0.0 else 0.0
-        self._a_gust_lead = math.exp(-self.dt_s / self.config.gust_lead_tau_s)
+        tau_lead = self.config.sensed_gust_lead_tau_s if self.sensed else self.config.gust_lead_tau_s
+        self._a_gust_lead = math.exp(-self.dt_s / tau_lead)
+        #: the accelerometer's high-frequency wind α (``nz_wind``, sensed signals only)
+        self.nz_wind = (NzWindAlpha(design.nz_coefficients, self.config.wind_tau_s, self.dt_s,
+                                    self.config.nz_wind_lag_s, self.config.sensors.ins.lag_s)
+                        if self.config.nz_wind and self.sensed and design.nz_coefficients is not None else None)
         self._zero()
 
     def _zero(self):
@@ -580,6 +603,8 @@ class MPCLaw:
         signals about the engage-filtered values)."""
         ep = self.front.engage(meas)
         self._zero()
+        if self.nz_wind is not None:
+            self.nz_wind.reset()
         a_trim = ep.alpha_trim_rad
         if self.sensed:
             meas = self.front.filtered(meas)
@@ -624,6 +649,9 @@ class MPCLaw:
         if self.sensed:  # the guard holds a non-finite field's last valid value (counted)
             meas, _bad = self.front.guard.check(meas)
             theta, gamma, a_gnd_s, a_w_s = self.front.signals(meas)
+            if self.nz_wind is not None and not self.front.vane_failed:  # hook: + the n_z path's high-pass
+                a_w_s = self.nz_wind.update(a_w_s, meas.nz_g, meas.q_radps, meas.canard_rad, meas.elevator_rad,
+                                            meas.speed_mps, a_gnd_s)
         vals = (meas.alpha_rad, meas.q_radps, theta) + ((gamma,) if self.ng else ())
         if not all(math.isfinite(v) for v in vals):
             self.invalid_count += 1
