@@ -173,6 +173,8 @@ class MPCConfig:
         vane's (complementary, crossover ``wind_tau_s``: :class:`dlc.laws.nz_wind.NzWindAlpha`,
         coefficients from the design model's α̇ row; our addition, issue 14, docs/mpc.md)
     nz_wind_lag_s : first-order smoothing of that accelerometer path [s], 0 … 0.5 (0 = none)
+    nz_wind_cutoff_hz : a second-order Butterworth smoothing of that path at this cut-off in place of
+        the first-order lag [Hz], 0 (off) or 0.2 … 0.4 × rate_hz
     sensed_gust_lead_tau_s : ``gust_lead_tau_s`` on sensed signals [s], > 0 … 2 (exact signals keep
         ``gust_lead_tau_s``)
     wind_tau_s : on sensed signals, time constant of the MPC's complementary wind-α filter [s],
@@ -245,6 +247,7 @@ class MPCConfig:
     wind_tau_s: float = 0.4
     nz_wind: bool = True
     nz_wind_lag_s: float = 0.09
+    nz_wind_cutoff_hz: float = 0.0
     sensed_gust_lead_tau_s: float = 0.8
     measure_gamma: bool = True
     qn_gamma: float = 1e-7
@@ -293,6 +296,8 @@ class MPCConfig:
         if not isinstance(self.nz_wind, bool):
             raise ValueError(f"nz_wind must be a bool, got {self.nz_wind!r}")
         _finite("nz_wind_lag_s", self.nz_wind_lag_s, 0.0, 0.5)
+        if self.nz_wind_cutoff_hz != 0.0:
+            _finite("nz_wind_cutoff_hz", self.nz_wind_cutoff_hz, 0.2, 0.4 * float(self.rate_hz))
         _finite("sensed_gust_lead_tau_s", self.sensed_gust_lead_tau_s, 0.0, 2.0, lo_open=True)
         if not isinstance(self.gust_rate_model, bool):
             raise ValueError(f"gust_rate_model must be a bool, got {self.gust_rate_model!r}")
@@ -546,7 +551,8 @@ class MPCLaw:
         self._a_gust_lead = math.exp(-self.dt_s / tau_lead)
         #: the accelerometer's high-frequency wind α (``nz_wind``, sensed signals only)
         self.nz_wind = (NzWindAlpha(design.nz_coefficients, self.config.wind_tau_s, self.dt_s,
-                                    self.config.nz_wind_lag_s, self.config.sensors.ins.lag_s)
+                                    self.config.nz_wind_lag_s, self.config.sensors.ins.lag_s,
+                                    self.config.nz_wind_cutoff_hz)
                         if self.config.nz_wind and self.sensed and design.nz_coefficients is not None else None)
         self._zero()
 

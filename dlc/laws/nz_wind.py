@@ -29,7 +29,7 @@ import math
 
 import numpy as np
 
-from dlc.laws.estimation import G0_MPS2, first_order_lowpass
+from dlc.laws.estimation import G0_MPS2, Lowpass2, first_order_lowpass
 
 
 def nz_alpha_coefficients(model) -> tuple[float, float, float, float, float]:
@@ -61,6 +61,9 @@ class NzWindAlpha:
         :class:`~dlc.laws.estimation.WindAlphaEstimator`'s τ)
     dt_s : update interval [s]
     lag_s : first-order smoothing of the n_z path [s] (0 = none)
+    cutoff_hz : in place of ``lag_s``, a second-order Butterworth smoothing of the n_z path at this
+        cut-off [Hz] (0 = the first-order ``lag_s``): the same low-frequency delay as a first-order
+        lag of √2/(2π f_c), with the noise above f_c cut at 40 dB/decade instead of 20
     surface_lag_s : the accelerometer's own lag [s] (the INS ``lag_s``), put on the measured
         surface positions so that their lift term matches the n_z it is taken from (0 = none)
 
@@ -69,19 +72,21 @@ class NzWindAlpha:
     alpha_wind_hf_rad : the last high-frequency part added to the vane's estimate [rad]
     """
 
-    def __init__(self, coefficients, tau_s: float, dt_s: float, lag_s: float = 0.0, surface_lag_s: float = 0.0):
+    def __init__(self, coefficients, tau_s: float, dt_s: float, lag_s: float = 0.0, surface_lag_s: float = 0.0,
+                 cutoff_hz: float = 0.0):
         z = tuple(float(c) for c in coefficients)
         if len(z) != 5 or not all(math.isfinite(c) for c in z) or not z[0] < 0.0:
             raise ValueError(f"coefficients must be 5 finite values with Z_alpha < 0, got {coefficients!r}")
         if not (math.isfinite(tau_s) and tau_s > 0.0 and math.isfinite(dt_s) and dt_s > 0.0):
             raise ValueError(f"tau_s and dt_s must be > 0, got {tau_s!r}, {dt_s!r}")
-        for name, v in (("lag_s", lag_s), ("surface_lag_s", surface_lag_s)):
+        for name, v in (("lag_s", lag_s), ("surface_lag_s", surface_lag_s), ("cutoff_hz", cutoff_hz)):
             if not (math.isfinite(v) and v >= 0.0):
                 raise ValueError(f"{name} must be >= 0, got {v!r}")
         self.z_alpha, self.z_q, self.z_dc, self.z_de, self.z_v = z
         # the vane's low-pass (Tustin, dlc.laws.estimation.first_order_lowpass): 1 − LP is its complement
         self._b0, self._b1, self._a1 = first_order_lowpass(float(tau_s), float(dt_s))
         self._a_n = math.exp(-dt_s / lag_s) if lag_s > 0.0 else 0.0
+        self.cutoff_hz, self.dt_s = float(cutoff_hz), float(dt_s)
         self._a_s = math.exp(-dt_s / surface_lag_s) if surface_lag_s > 0.0 else 0.0
         self.reset()
 
@@ -90,6 +95,7 @@ class NzWindAlpha:
         self._ref = None
         self._dc = self._de = 0.0
         self._x_n = 0.0
+        self._lp2 = Lowpass2(self.cutoff_hz, self.dt_s) if self.cutoff_hz > 0.0 else None
         self._lp = 0.0
         self._lp_in = 0.0
         self.alpha_wind_hf_rad = 0.0
@@ -111,7 +117,10 @@ class NzWindAlpha:
         a_air = -(G0_MPS2 * (nz_g - n0) / speed_mps + self.z_q * q_radps + self.z_dc * self._dc
                   + self.z_de * self._de + self.z_v * (speed_mps - v0)) / self.z_alpha
         x = a_air - (alpha_ground_rad - g0)
-        self._x_n = self._a_n * self._x_n + (1.0 - self._a_n) * x
+        if self._lp2 is not None:
+            self._x_n = self._lp2.update(x)
+        else:
+            self._x_n = self._a_n * self._x_n + (1.0 - self._a_n) * x
         self._lp = self._b0 * self._x_n + self._b1 * self._lp_in - self._a1 * self._lp
         self._lp_in = self._x_n
         self.alpha_wind_hf_rad = self._x_n - self._lp
