@@ -179,7 +179,8 @@ class MPCConfig:
         ``gust_lead_tau_s``)
     wind_tau_s : on sensed signals, time constant of the MPC's complementary wind-α filter [s],
         (0, 2] (:class:`dlc.laws.estimation.WindAlphaEstimator`; the LQ keeps
-        :data:`dlc.laws.dlc_front.WIND_TAU_S`)
+        :data:`dlc.laws.dlc_front.WIND_TAU_S`); with ``nz_wind`` also the crossover to the
+        accelerometer's wind α
     measure_gamma : also measure the flight-path angle γ (``Measurement.gamma_rad``,
         relative to the ground) with its own constant output disturbance,
         γ_meas = θ − α + d_γ, so that the law is offset-free in the *measured*
