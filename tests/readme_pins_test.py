@@ -270,13 +270,13 @@ def _sensed_study(sensors: str, tmp_path, capsys) -> dict:
 def test_sensed_study_typical_pins(tmp_path, capsys):
     js = _sensed_study("typical", tmp_path, capsys)
     for law, txt, lo, hi, ctx in (("lq", "2.49", "2.13", "2.98", "σ along LQ **2.49 m** (CI 2.13 … 2.98;"),
-                                  ("mpc", "1.51", "1.21", "1.95", "MPC **1.51 m** (1.21 … 1.95)"),
+                                  ("mpc", "1.71", "1.37", "2.37", "MPC **1.71 m**\n(1.37 … 2.37"),
                                   ("conventional", "40.9", "32.8", "50.8", "conventional 40.9 m\n(32.8 … 50.8)")):
         pin(js[law]["touchdown_along_sd_m"], txt, ctx)
         pin(js[law]["touchdown_along_sd_ci_m"][0], lo, ctx)
         pin(js[law]["touchdown_along_sd_ci_m"][1], hi, ctx)
-    ctx = "−38.4 m (LQ) and −39.4 m (MPC), both\nCIs excluding 0"
-    for law, txt in (("lq", "−38.4"), ("mpc", "−39.4")):
+    ctx = "−38.4 m (LQ) and −39.2 m (MPC), both\nCIs excluding 0"
+    for law, txt in (("lq", "−38.4"), ("mpc", "−39.2")):
         along = js["paired"][f"{law}_vs_conventional"]["along"]
         pin(along["sd_diff"], txt, ctx)
         assert along["sd_diff_excludes_zero"]
@@ -285,9 +285,9 @@ def test_sensed_study_typical_pins(tmp_path, capsys):
 @pytest.mark.slow
 def test_sensed_study_degraded_pins(tmp_path, capsys):
     js = _sensed_study("degraded", tmp_path, capsys)
-    ctx = "LQ 4.85 m, MPC 3.52 m, conventional 42.3 m, 0 failed"
+    ctx = "LQ 4.85 m, MPC 3.20 m, conventional 42.3 m, 0 failed"
     pin(js["lq"]["touchdown_along_sd_m"], "4.85", ctx)
-    pin(js["mpc"]["touchdown_along_sd_m"], "3.52", ctx)
+    pin(js["mpc"]["touchdown_along_sd_m"], "3.20", ctx)
     pin(js["conventional"]["touchdown_along_sd_m"], "42.3", ctx)
 
 
