@@ -237,9 +237,10 @@ def test_light_turbulence_gamma_variance_with_typical_sensors(tmp_path):
     s = summarize_steady(rows, ["lq", "mpc"])
     assert s["mpc"]["failed"] == 0 and s["lq"]["failed"] == 0
     assert s["lq"]["gamma_var_deg2"] < 0.1866  # the thesis' LQ
-    # issue 14's MPC goal (≤ 0.003 deg²) is NOT met on typical sensors (measured 0.0039,
-    # docs/sensors.md); this pins the measured level within 20 % and the MPC below the LQ
-    assert s["mpc"]["gamma_var_deg2"] <= 0.0047
+    # issue 14's MPC goal (≤ 0.003 deg²) is NOT met on typical sensors (measured 0.0032 with the
+    # accelerometer-blended wind α, 0.0042 with the vane's alone, docs/mpc.md); this pins the measured
+    # level within 20 % (below the vane-only level) and the MPC below the LQ
+    assert s["mpc"]["gamma_var_deg2"] <= 0.0038
     assert s["mpc"]["gamma_var_deg2"] < s["lq"]["gamma_var_deg2"]
 
 
