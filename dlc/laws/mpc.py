@@ -31,7 +31,9 @@ through the α column of the model, x⁺ = A x + B u + E α_w; the prediction,
 the target and the Kalman time update use d̂ + E α_w (α_w held over the
 horizon), so the law cancels a gust's lift and moment before it moves the path.
 The measured airspeed change acts the same way through the speed column of the
-design model (``speed_model``: x⁺ = A x + B u + E α_w + E_V ΔV).
+design model (``speed_model``: x⁺ = A x + B u + E α_w + E_V ΔV). On sensed signals α_w is
+the vane's (:class:`dlc.laws.dlc_front.DLCFrontEnd`) below ``wind_tau_s``'s crossover and the
+normal accelerometer's above it (``nz_wind``, :class:`dlc.laws.nz_wind.NzWindAlpha`).
 
 Steady-state target (3.18)/(4.11): each sample, with r = [θ_r, γ_r] given as
 a state reference [α_r, q_r, θ_r] = [θ_r − γ_r + d̂_γ, 0, θ_r] (4.11; d̂_γ = 0
