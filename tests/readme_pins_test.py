@@ -185,15 +185,15 @@ def test_sensed_margin_pins(capsys):
     """`dlc margins --json` (default typical) and `--sensors degraded`: the LQ disk margin with the INS delay."""
     rc, js = _cli_json(["margins", "--json"], capsys)
     assert rc == 0 and js["sensors"] == "typical"
-    ctx = "±6.73 dB / 40.5° (±6.32 dB / 38.5°)"
-    pin(js["disk_gain_margin_db"], "6.73", ctx)
-    pin(js["disk_phase_margin_deg"], "40.5", ctx)
-    pin(js["with_sample_hold"]["disk_gain_margin_db"], "6.32", ctx)
-    pin(js["with_sample_hold"]["disk_phase_margin_deg"], "38.5", ctx)
+    ctx = "±6.48 dB / 39.2° (±6.05 dB / 37.0°)"
+    pin(js["disk_gain_margin_db"], "6.48", ctx)
+    pin(js["disk_phase_margin_deg"], "39.2", ctx)
+    pin(js["with_sample_hold"]["disk_gain_margin_db"], "6.05", ctx)
+    pin(js["with_sample_hold"]["disk_phase_margin_deg"], "37.0", ctx)
     rc, js = _cli_json(["margins", "--json", "--sensors", "degraded"], capsys)
     assert rc == 0 and js["sensors"] == "degraded"
-    pin(js["with_sample_hold"]["disk_gain_margin_db"], "4.25", "LQ margin ±4.25 dB with its\n46.7 ms")
-    pin(1000.0 * js["with_sample_hold"]["delay_s"], "46.7", "LQ margin ±4.25 dB with its\n46.7 ms")
+    pin(js["with_sample_hold"]["disk_gain_margin_db"], "3.90", "LQ margin ±3.90 dB with its\n46.7 ms")
+    pin(1000.0 * js["with_sample_hold"]["delay_s"], "46.7", "LQ margin ±3.90 dB with its\n46.7 ms")
 
 
 @pytest.mark.slow
@@ -239,8 +239,8 @@ def test_sensed_still_air_pins(law, capsys):
 
 @pytest.mark.slow
 def test_degraded_still_air_pins(capsys):
-    ctx = "`degraded` sensors, still air: canard rate RMS LQ 5.33, MPC 5.21 °/s"
-    pin(_still_air_canard_rms("lq", 1, capsys, "degraded"), "5.33", ctx)
+    ctx = "`degraded` sensors, still air: canard rate RMS LQ 5.70, MPC 5.21 °/s"
+    pin(_still_air_canard_rms("lq", 1, capsys, "degraded"), "5.70", ctx)
     pin(_still_air_canard_rms("mpc", 1, capsys, "degraded"), "5.21", ctx)
 
 

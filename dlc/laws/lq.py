@@ -174,15 +174,15 @@ class LQConfig:
     limits: SurfaceLimits = field(default_factory=SurfaceLimits)
     sensors: object = None
     sensed_q_alpha: float = 0.5
-    sensed_q_q: float = 100.0
+    sensed_q_q: float = 800.0
     sensed_q_theta: float = 240.0
     sensed_q_i_theta: float = 1000.0
-    sensed_q_i_gamma: float = 10000.0
-    sensed_r_canard: float = 72.0
-    sensed_r_elevator: float = 448.0
-    sensed_reference_omega_radps: float = 3.4
+    sensed_q_i_gamma: float = 200000.0
+    sensed_r_canard: float = 432.0
+    sensed_r_elevator: float = 2688.0
+    sensed_reference_omega_radps: float = 3.8
     sensed_reference_order: int = 3
-    sensed_reference_theta_gain: float = 0.2
+    sensed_reference_theta_gain: float = 0.05
     sensed_reference_theta_washout_radps: float = 1.0
     sensed_airspeed_gust_feedforward: float = 1.0
     sensed_airspeed_gust_tau_s: float = 0.1
