@@ -162,3 +162,45 @@ def test_theta_part_of_the_trajectory_is_flown_and_washes_out():
     # the θ part goes through the actuators uncompensated: θ lags θr by ≈ τa·θ̇r (≈ 7 % of the bump here)
     assert np.max(np.abs(sol.y[2] - th_r)) < 0.1 * np.max(th_r)
     assert np.max(np.abs(gamma - gm)) < 0.01 * r
+
+
+def _height_after_alpha_pulse(cfg, t_end_s=20.0):
+    """Closed loop of the sensed feedback on the linear model with first-order actuators (0.05 s):
+    a 1-s pulse of 1° in the α column (a wind-α gust the feed-forward missed); returns (t, xi_γ),
+    xi_γ = ∫(γ_ref − γ) dt, i.e. the height error over the path divided by the speed."""
+    import control
+
+    des = design_lq(MODEL, cfg)
+    A3, B3, ta = np.asarray(des.model.A), np.asarray(des.model.B), 0.05
+    A = np.zeros((7, 7))
+    A[:3, :3], A[:3, 3:5] = A3, B3
+    A[3:5, 3:5] = -np.eye(2) / ta
+    A[3:5, :3], A[3:5, 5:7] = -des.L / ta, -des.Li / ta
+    A[5, 2] = -1.0  # i̇θ = −θ
+    A[6, 0], A[6, 2] = 1.0, -1.0  # i̇γ = −γ = α − θ
+    Bd = np.zeros((7, 1))
+    Bd[:3, 0] = A3[:, 0]
+    C = np.zeros((1, 7))
+    C[0, 6] = 1.0
+    t = np.linspace(0.0, t_end_s, 4001)
+    d = np.where(t < 1.0, math.radians(1.0), 0.0)
+    return t, control.forced_response(control.ss(A, Bd, C, 0), t, d).outputs.ravel()
+
+
+def test_the_faster_gamma_integrator_returns_the_height_after_a_gust():
+    """Integral action on γ: once a gust has passed, the integrator returns to its value before it
+    (the steady surfaces are the same), so ∫(γ_ref − γ) dt — the height error — goes back to 0.
+    The sensed defaults (q_iγ 200000) keep less of it than the weights before (q_iγ 10000, r 72 / 448,
+    q_q 100) and return it faster: the landing's touchdown point is the path's height in the last
+    seconds."""
+    sens = _typical()
+    old = LQConfig(sensors=sens, sensed_q_q=100.0, sensed_q_i_gamma=10000.0, sensed_r_canard=72.0,
+                   sensed_r_elevator=448.0)
+    t, h_new = _height_after_alpha_pulse(LQConfig(sensors=sens))
+    _, h_old = _height_after_alpha_pulse(old)
+    peak_new, peak_old = np.max(np.abs(h_new)), np.max(np.abs(h_old))
+    assert peak_new < 0.8 * peak_old
+    k5 = np.searchsorted(t, 6.0)  # 5 s after the pulse
+    assert abs(h_new[k5]) < 0.02 * peak_new
+    assert abs(h_new[k5]) < 0.3 * abs(h_old[k5])
+    assert abs(h_new[-1]) < 0.005 * peak_new  # back to the path
