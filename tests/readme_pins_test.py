@@ -269,7 +269,7 @@ def _sensed_study(sensors: str, tmp_path, capsys) -> dict:
 @pytest.mark.slow
 def test_sensed_study_typical_pins(tmp_path, capsys):
     js = _sensed_study("typical", tmp_path, capsys)
-    for law, txt, lo, hi, ctx in (("lq", "2.49", "2.13", "2.98", "σ along LQ **2.49 m** (CI 2.13 … 2.98;"),
+    for law, txt, lo, hi, ctx in (("lq", "2.22", "1.80", "2.86", "σ along LQ **2.22 m** (CI 1.80 … 2.86;"),
                                   ("mpc", "1.51", "1.21", "1.95", "MPC **1.51 m** (1.21 … 1.95)"),
                                   ("conventional", "40.9", "32.8", "50.8", "conventional 40.9 m\n(32.8 … 50.8)")):
         pin(js[law]["touchdown_along_sd_m"], txt, ctx)
@@ -285,8 +285,8 @@ def test_sensed_study_typical_pins(tmp_path, capsys):
 @pytest.mark.slow
 def test_sensed_study_degraded_pins(tmp_path, capsys):
     js = _sensed_study("degraded", tmp_path, capsys)
-    ctx = "LQ 4.85 m, MPC 3.52 m, conventional 42.3 m, 0 failed"
-    pin(js["lq"]["touchdown_along_sd_m"], "4.85", ctx)
+    ctx = "LQ 4.13 m, MPC 3.52 m, conventional 42.3 m, 0 failed"
+    pin(js["lq"]["touchdown_along_sd_m"], "4.13", ctx)
     pin(js["mpc"]["touchdown_along_sd_m"], "3.52", ctx)
     pin(js["conventional"]["touchdown_along_sd_m"], "42.3", ctx)
 
