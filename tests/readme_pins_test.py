@@ -275,8 +275,8 @@ def test_sensed_study_typical_pins(tmp_path, capsys):
         pin(js[law]["touchdown_along_sd_m"], txt, ctx)
         pin(js[law]["touchdown_along_sd_ci_m"][0], lo, ctx)
         pin(js[law]["touchdown_along_sd_ci_m"][1], hi, ctx)
-    ctx = "−38.4 m (LQ) and −39.4 m (MPC), both\nCIs excluding 0"
-    for law, txt in (("lq", "−38.4"), ("mpc", "−39.4")):
+    ctx = "−38.7 m (LQ) and −39.4 m (MPC), both\nCIs excluding 0"
+    for law, txt in (("lq", "−38.7"), ("mpc", "−39.4")):
         along = js["paired"][f"{law}_vs_conventional"]["along"]
         pin(along["sd_diff"], txt, ctx)
         assert along["sd_diff_excludes_zero"]
