@@ -121,7 +121,10 @@ class LQConfig:
         ``r_elevator`` when the sensors have errors (and lags): a lower-bandwidth
         feedback (margin with the sensor lags in the loop, ``dlc margins --sensors
         typical``); the speed of the γ response then comes from the reference model
-        below (docs/lq.md).
+        below (docs/lq.md). ``sensed_q_i_gamma`` is large: ∫(γ_ref − γ) dt is the height
+        error over the path divided by the speed, and the γ integrator is what returns it
+        after a gust (integral action: the integrator comes back to its value before it),
+        so its speed sets how much of the last seconds' gusts the touchdown point keeps.
     sensed_reference_order : order n of the reference model ωⁿ/(s + ω)ⁿ, 2 or 3.
     sensed_reference_theta_gain, sensed_reference_theta_washout_radps : kθ in [0, 1] and
         ω_w [rad/s] in [0.05, 20] of the trajectory's pitch part θr = kθ·Δγm·s/(s + ω_w)
