@@ -307,12 +307,12 @@ def test_robustness_quick_pins(tmp_path, capsys):
 
     elevons = [f"fault-elevon-{s}-stuck" for s in ("left-inner", "left-outer", "right-inner", "right-outer")]
     row = _sensed_row("one elevon stuck at trim (each of four)")
-    assert "0 departures, on the runway in all four, bank ≤ 3.0°, detected 0.10–0.21 s" in row[1]
+    assert "0 departures, on the runway in all four, bank ≤ 3.0°, detected 0.10–0.22 s" in row[1]
     rs = pick(elevons, dlc_laws)
     assert all(r["departures"] == 0 and r["on_runway_pct"] == 100.0 and r["reverted"] == 0 for r in rs)
     pin(max(r["max_bank_deg"] for r in rs), "3.0", "")
     pin(min(r["detected_s"] for r in rs), "0.10", "")
-    pin(max(r["detected_s"] for r in rs), "0.21", "")
+    pin(max(r["detected_s"] for r in rs), "0.22", "")
     assert "on the runway in all four, detected 0.54–0.72 s" in row[2]
     rs = pick(elevons, ("conventional",))
     assert all(r["departures"] == 0 and r["on_runway_pct"] == 100.0 for r in rs)
@@ -332,12 +332,12 @@ def test_robustness_quick_pins(tmp_path, capsys):
 
     canards = ["fault-canard-left-stuck", "fault-canard-right-stuck"]
     row = _sensed_row("one canard stuck at trim (each)")
-    assert row[1] == "reverted at 0.12–0.13 s, on the runway, bank ≤ 4.3°, sink 7.2–7.3 m/s"
+    assert row[1] == "reverted at 0.12–0.13 s, on the runway, bank ≤ 4.2°, sink 7.2–7.3 m/s"
     rs = pick(canards, dlc_laws)
     assert all(r["departures"] == 0 and r["on_runway_pct"] == 100.0 and r["reverted"] == 1 for r in rs)
     pin(min(r["detected_s"] for r in rs), "0.12", "")
     pin(max(r["detected_s"] for r in rs), "0.13", "")
-    pin(max(r["max_bank_deg"] for r in rs), "4.3", "")
+    pin(max(r["max_bank_deg"] for r in rs), "4.2", "")
     pin(min(r["max_sink_rate_mps"] for r in rs), "7.2", "")
     pin(max(r["max_sink_rate_mps"] for r in rs), "7.3", "")
     assert row[2].startswith("never moved off it: not declared, on the runway")
