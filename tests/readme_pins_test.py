@@ -185,15 +185,15 @@ def test_sensed_margin_pins(capsys):
     """`dlc margins --json` (default typical) and `--sensors degraded`: the LQ disk margin with the INS delay."""
     rc, js = _cli_json(["margins", "--json"], capsys)
     assert rc == 0 and js["sensors"] == "typical"
-    ctx = "±6.73 dB / 40.5° (±6.32 dB / 38.5°)"
-    pin(js["disk_gain_margin_db"], "6.73", ctx)
-    pin(js["disk_phase_margin_deg"], "40.5", ctx)
-    pin(js["with_sample_hold"]["disk_gain_margin_db"], "6.32", ctx)
-    pin(js["with_sample_hold"]["disk_phase_margin_deg"], "38.5", ctx)
+    ctx = "±6.48 dB / 39.2° (±6.05 dB / 37.0°)"
+    pin(js["disk_gain_margin_db"], "6.48", ctx)
+    pin(js["disk_phase_margin_deg"], "39.2", ctx)
+    pin(js["with_sample_hold"]["disk_gain_margin_db"], "6.05", ctx)
+    pin(js["with_sample_hold"]["disk_phase_margin_deg"], "37.0", ctx)
     rc, js = _cli_json(["margins", "--json", "--sensors", "degraded"], capsys)
     assert rc == 0 and js["sensors"] == "degraded"
-    pin(js["with_sample_hold"]["disk_gain_margin_db"], "4.25", "LQ margin ±4.25 dB with its\n46.7 ms")
-    pin(1000.0 * js["with_sample_hold"]["delay_s"], "46.7", "LQ margin ±4.25 dB with its\n46.7 ms")
+    pin(js["with_sample_hold"]["disk_gain_margin_db"], "3.90", "LQ margin ±3.90 dB with its\n46.7 ms")
+    pin(1000.0 * js["with_sample_hold"]["delay_s"], "46.7", "LQ margin ±3.90 dB with its\n46.7 ms")
 
 
 @pytest.mark.slow
@@ -239,8 +239,8 @@ def test_sensed_still_air_pins(law, capsys):
 
 @pytest.mark.slow
 def test_degraded_still_air_pins(capsys):
-    ctx = "`degraded` sensors, still air: canard rate RMS LQ 5.33, MPC 5.04 °/s"
-    pin(_still_air_canard_rms("lq", 1, capsys, "degraded"), "5.33", ctx)
+    ctx = "`degraded` sensors, still air: canard rate RMS LQ 5.70, MPC 5.04 °/s"
+    pin(_still_air_canard_rms("lq", 1, capsys, "degraded"), "5.70", ctx)
     pin(_still_air_canard_rms("mpc", 1, capsys, "degraded"), "5.04", ctx)
 
 
@@ -269,14 +269,14 @@ def _sensed_study(sensors: str, tmp_path, capsys) -> dict:
 @pytest.mark.slow
 def test_sensed_study_typical_pins(tmp_path, capsys):
     js = _sensed_study("typical", tmp_path, capsys)
-    for law, txt, lo, hi, ctx in (("lq", "2.49", "2.13", "2.98", "σ along LQ **2.49 m** (CI 2.13 … 2.98;"),
+    for law, txt, lo, hi, ctx in (("lq", "2.22", "1.80", "2.86", "σ along LQ **2.22 m** (CI 1.80 … 2.86;"),
                                   ("mpc", "1.71", "1.37", "2.37", "MPC **1.71 m**\n(1.37 … 2.37"),
                                   ("conventional", "40.9", "32.8", "50.8", "conventional 40.9 m\n(32.8 … 50.8)")):
         pin(js[law]["touchdown_along_sd_m"], txt, ctx)
         pin(js[law]["touchdown_along_sd_ci_m"][0], lo, ctx)
         pin(js[law]["touchdown_along_sd_ci_m"][1], hi, ctx)
-    ctx = "−38.4 m (LQ) and −39.2 m (MPC), both\nCIs excluding 0"
-    for law, txt in (("lq", "−38.4"), ("mpc", "−39.2")):
+    ctx = "−38.7 m (LQ) and −39.2 m (MPC), both\nCIs excluding 0"
+    for law, txt in (("lq", "−38.7"), ("mpc", "−39.2")):
         along = js["paired"][f"{law}_vs_conventional"]["along"]
         pin(along["sd_diff"], txt, ctx)
         assert along["sd_diff_excludes_zero"]
@@ -285,8 +285,8 @@ def test_sensed_study_typical_pins(tmp_path, capsys):
 @pytest.mark.slow
 def test_sensed_study_degraded_pins(tmp_path, capsys):
     js = _sensed_study("degraded", tmp_path, capsys)
-    ctx = "LQ 4.85 m, MPC 3.20 m, conventional 42.3 m, 0 failed"
-    pin(js["lq"]["touchdown_along_sd_m"], "4.85", ctx)
+    ctx = "LQ 4.13 m, MPC 3.20 m, conventional 42.3 m, 0 failed"
+    pin(js["lq"]["touchdown_along_sd_m"], "4.13", ctx)
     pin(js["mpc"]["touchdown_along_sd_m"], "3.20", ctx)
     pin(js["conventional"]["touchdown_along_sd_m"], "42.3", ctx)
 
@@ -307,12 +307,12 @@ def test_robustness_quick_pins(tmp_path, capsys):
 
     elevons = [f"fault-elevon-{s}-stuck" for s in ("left-inner", "left-outer", "right-inner", "right-outer")]
     row = _sensed_row("one elevon stuck at trim (each of four)")
-    assert "0 departures, on the runway in all four, bank ≤ 3.0°, detected 0.10–0.21 s" in row[1]
+    assert "0 departures, on the runway in all four, bank ≤ 3.0°, detected 0.10–0.22 s" in row[1]
     rs = pick(elevons, dlc_laws)
     assert all(r["departures"] == 0 and r["on_runway_pct"] == 100.0 and r["reverted"] == 0 for r in rs)
     pin(max(r["max_bank_deg"] for r in rs), "3.0", "")
     pin(min(r["detected_s"] for r in rs), "0.10", "")
-    pin(max(r["detected_s"] for r in rs), "0.21", "")
+    pin(max(r["detected_s"] for r in rs), "0.22", "")
     assert "on the runway in all four, detected 0.54–0.72 s" in row[2]
     rs = pick(elevons, ("conventional",))
     assert all(r["departures"] == 0 and r["on_runway_pct"] == 100.0 for r in rs)
@@ -332,12 +332,12 @@ def test_robustness_quick_pins(tmp_path, capsys):
 
     canards = ["fault-canard-left-stuck", "fault-canard-right-stuck"]
     row = _sensed_row("one canard stuck at trim (each)")
-    assert row[1] == "reverted at 0.12–0.13 s, on the runway, bank ≤ 4.3°, sink 7.2–7.3 m/s"
+    assert row[1] == "reverted at 0.12–0.13 s, on the runway, bank ≤ 4.2°, sink 7.2–7.3 m/s"
     rs = pick(canards, dlc_laws)
     assert all(r["departures"] == 0 and r["on_runway_pct"] == 100.0 and r["reverted"] == 1 for r in rs)
     pin(min(r["detected_s"] for r in rs), "0.12", "")
     pin(max(r["detected_s"] for r in rs), "0.13", "")
-    pin(max(r["max_bank_deg"] for r in rs), "4.3", "")
+    pin(max(r["max_bank_deg"] for r in rs), "4.2", "")
     pin(min(r["max_sink_rate_mps"] for r in rs), "7.2", "")
     pin(max(r["max_sink_rate_mps"] for r in rs), "7.3", "")
     assert row[2].startswith("never moved off it: not declared, on the runway")

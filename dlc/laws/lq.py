@@ -121,7 +121,10 @@ class LQConfig:
         ``r_elevator`` when the sensors have errors (and lags): a lower-bandwidth
         feedback (margin with the sensor lags in the loop, ``dlc margins --sensors
         typical``); the speed of the γ response then comes from the reference model
-        below (docs/lq.md).
+        below (docs/lq.md). ``sensed_q_i_gamma`` is large: ∫(γ_ref − γ) dt is the height
+        error over the path divided by the speed, and the γ integrator is what returns it
+        after a gust (integral action: the integrator comes back to its value before it),
+        so its speed sets how much of the last seconds' gusts the touchdown point keeps.
     sensed_reference_order : order n of the reference model ωⁿ/(s + ω)ⁿ, 2 or 3.
     sensed_reference_theta_gain, sensed_reference_theta_washout_radps : kθ in [0, 1] and
         ω_w [rad/s] in [0.05, 20] of the trajectory's pitch part θr = kθ·Δγm·s/(s + ω_w)
@@ -174,15 +177,15 @@ class LQConfig:
     limits: SurfaceLimits = field(default_factory=SurfaceLimits)
     sensors: object = None
     sensed_q_alpha: float = 0.5
-    sensed_q_q: float = 100.0
+    sensed_q_q: float = 800.0
     sensed_q_theta: float = 240.0
     sensed_q_i_theta: float = 1000.0
-    sensed_q_i_gamma: float = 10000.0
-    sensed_r_canard: float = 72.0
-    sensed_r_elevator: float = 448.0
-    sensed_reference_omega_radps: float = 3.4
+    sensed_q_i_gamma: float = 200000.0
+    sensed_r_canard: float = 432.0
+    sensed_r_elevator: float = 2688.0
+    sensed_reference_omega_radps: float = 3.8
     sensed_reference_order: int = 3
-    sensed_reference_theta_gain: float = 0.2
+    sensed_reference_theta_gain: float = 0.05
     sensed_reference_theta_washout_radps: float = 1.0
     sensed_airspeed_gust_feedforward: float = 1.0
     sensed_airspeed_gust_tau_s: float = 0.1
