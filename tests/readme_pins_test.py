@@ -269,8 +269,8 @@ def _sensed_study(sensors: str, tmp_path, capsys) -> dict:
 @pytest.mark.slow
 def test_sensed_study_typical_pins(tmp_path, capsys):
     js = _sensed_study("typical", tmp_path, capsys)
-    for law, txt, lo, hi, ctx in (("lq", "2.49", "2.13", "2.98", "σ along LQ **2.49 m** (CI 2.13 … 2.98;"),
-                                  ("mpc", "1.51", "1.21", "1.95", "MPC **1.51 m** (1.21 … 1.95)"),
+    for law, txt, lo, hi, ctx in (("lq", "2.48", "2.10", "3.01", "σ along LQ **2.48 m** (CI 2.10 … 3.01)"),
+                                  ("mpc", "1.51", "1.21", "1.95", "MPC **1.51 m**\n(1.21 … 1.95)"),
                                   ("conventional", "40.9", "32.8", "50.8", "conventional 40.9 m\n(32.8 … 50.8)")):
         pin(js[law]["touchdown_along_sd_m"], txt, ctx)
         pin(js[law]["touchdown_along_sd_ci_m"][0], lo, ctx)
