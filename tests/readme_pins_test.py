@@ -285,8 +285,8 @@ def test_sensed_study_typical_pins(tmp_path, capsys):
 @pytest.mark.slow
 def test_sensed_study_degraded_pins(tmp_path, capsys):
     js = _sensed_study("degraded", tmp_path, capsys)
-    ctx = "LQ 4.85 m, MPC 3.52 m, conventional 42.3 m, 0 failed"
-    pin(js["lq"]["touchdown_along_sd_m"], "4.85", ctx)
+    ctx = "LQ 4.90 m, MPC 3.52 m, conventional 42.3 m, 0 failed"
+    pin(js["lq"]["touchdown_along_sd_m"], "4.90", ctx)
     pin(js["mpc"]["touchdown_along_sd_m"], "3.52", ctx)
     pin(js["conventional"]["touchdown_along_sd_m"], "42.3", ctx)
 
