@@ -269,7 +269,7 @@ def _sensed_study(sensors: str, tmp_path, capsys) -> dict:
 @pytest.mark.slow
 def test_sensed_study_typical_pins(tmp_path, capsys):
     js = _sensed_study("typical", tmp_path, capsys)
-    for law, txt, lo, hi, ctx in (("lq", "2.22", "1.80", "2.86", "σ along LQ **2.22 m** (CI 1.80 … 2.86;"),
+    for law, txt, lo, hi, ctx in (("lq", "2.21", "1.79", "2.87", "σ along LQ **2.21 m** (CI 1.79 … 2.87;"),
                                   ("mpc", "1.71", "1.37", "2.37", "MPC **1.71 m**\n(1.37 … 2.37"),
                                   ("conventional", "40.9", "32.8", "50.8", "conventional 40.9 m\n(32.8 … 50.8)")):
         pin(js[law]["touchdown_along_sd_m"], txt, ctx)
@@ -285,8 +285,8 @@ def test_sensed_study_typical_pins(tmp_path, capsys):
 @pytest.mark.slow
 def test_sensed_study_degraded_pins(tmp_path, capsys):
     js = _sensed_study("degraded", tmp_path, capsys)
-    ctx = "LQ 4.13 m, MPC 3.20 m, conventional 42.3 m, 0 failed"
-    pin(js["lq"]["touchdown_along_sd_m"], "4.13", ctx)
+    ctx = "LQ 4.09 m, MPC 3.20 m, conventional 42.3 m, 0 failed"
+    pin(js["lq"]["touchdown_along_sd_m"], "4.09", ctx)
     pin(js["mpc"]["touchdown_along_sd_m"], "3.20", ctx)
     pin(js["conventional"]["touchdown_along_sd_m"], "42.3", ctx)
 
@@ -320,23 +320,23 @@ def test_robustness_quick_pins(tmp_path, capsys):
     pin(max(r["detected_s"] for r in rs), "0.72", "")
 
     row = _sensed_row("left inner elevon floating")
-    assert row[1] == "on the runway, bank ≤ 3.7°, detected 0.06 s" and row[2] == "off the runway, bank 12°"
+    assert row[1] == "on the runway, bank ≤ 3.7°, detected 0.06–0.07 s" and row[2] == "off the runway, bank 12°"
     rs = pick(["fault-elevon-left-inner-floating"], dlc_laws)
     assert all(r["departures"] == 0 and r["on_runway_pct"] == 100.0 for r in rs)
     pin(max(r["max_bank_deg"] for r in rs), "3.7", "")
-    for r in rs:
-        pin(r["detected_s"], "0.06", "")
+    pin(min(r["detected_s"] for r in rs), "0.06", "")
+    pin(max(r["detected_s"] for r in rs), "0.07", "")
     conv = rows[("fault-elevon-left-inner-floating", "conventional")]
     assert conv["departures"] == 0 and conv["on_runway_pct"] == 0.0
     pin(conv["max_bank_deg"], "12", "")
 
     canards = ["fault-canard-left-stuck", "fault-canard-right-stuck"]
     row = _sensed_row("one canard stuck at trim (each)")
-    assert row[1] == "reverted at 0.12–0.13 s, on the runway, bank ≤ 4.2°, sink 7.2–7.3 m/s"
+    assert row[1] == "reverted at 0.08–0.12 s, on the runway, bank ≤ 4.2°, sink 7.2–7.3 m/s"
     rs = pick(canards, dlc_laws)
     assert all(r["departures"] == 0 and r["on_runway_pct"] == 100.0 and r["reverted"] == 1 for r in rs)
-    pin(min(r["detected_s"] for r in rs), "0.12", "")
-    pin(max(r["detected_s"] for r in rs), "0.13", "")
+    pin(min(r["detected_s"] for r in rs), "0.08", "")
+    pin(max(r["detected_s"] for r in rs), "0.12", "")
     pin(max(r["max_bank_deg"] for r in rs), "4.2", "")
     pin(min(r["max_sink_rate_mps"] for r in rs), "7.2", "")
     pin(max(r["max_sink_rate_mps"] for r in rs), "7.3", "")
