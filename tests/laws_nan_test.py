@@ -141,10 +141,11 @@ def test_any_measurement_gives_finite_limited_commands(kind, seq, sticks):
 
 
 @pytest.mark.parametrize("kind", ["lq", "mpc"])
-@pytest.mark.parametrize("field", ["theta_rad", "gamma_rad", "q_radps", "alpha_rad"])
+@pytest.mark.parametrize("field", ["theta_rad", "gamma_rad", "q_radps", "alpha_rad", "alpha_trim_rad"])
 def test_one_absurd_finite_sample_then_the_law_still_reaches_the_step(field, kind):
     """One sample of 1e300 (finite, absurd: a broken sensor) in θ, γ, q or α must not enter the
-    LQ law's integrator (it would stay there for good; the MPC law's estimator likewise):
+    LQ law's integrator (it would stay there for good; the MPC law's estimator likewise), nor
+    α_trim's moving average (where it would stay for a whole window):
     Δγ still reaches the commanded 3° ± 0.1."""
     law = _law(kind)
     hit = []
@@ -161,7 +162,9 @@ def test_one_absurd_finite_sample_then_the_law_still_reaches_the_step(field, kin
     _check_finite_and_limited(rec, field)
     g = np.degrees(rec["gamma_rad"] - rec["gamma_rad"][0])
     assert abs(g[-1] - 3.0) < 0.1, (field, g[-1])
-    if kind == "lq":
+    if field == "alpha_trim_rad":  # held by the moving average, which stays at the trim
+        assert law.alpha_trim.invalid_count >= 1 and abs(law.alpha_trim.value) < 0.5
+    elif kind == "lq":
         assert law.invalid_count >= 1 and np.all(np.isfinite(law.xi))
 
 
@@ -174,3 +177,18 @@ def test_plausible_bounds():
     for f, v in [("alpha_rad", 2.0), ("theta_rad", -1.6), ("gamma_rad", 1e300), ("q_radps", 6.0),
                  ("q_radps", float("nan")), ("theta_rad", float("inf"))]:
         assert not plausible(dataclasses.replace(m, **{f: v})), (f, v)
+
+
+def test_moving_average_holds_samples_beyond_its_bound():
+    from dlc.laws.trim_alpha import MovingAverage
+
+    avg = MovingAverage(window=4, bound=1.5)
+    avg.reset(0.1)
+    for x in (1e300, -2.0, float("nan"), float("inf")):
+        assert avg.update(x) == pytest.approx(0.1)
+    assert avg.invalid_count == 4
+    assert avg.update(1.5) == pytest.approx((3 * 0.1 + 1.5) / 4)  # the bound itself is a valid sample
+    with pytest.raises(ValueError, match="bound"):
+        MovingAverage(window=4, bound=0.0)
+    with pytest.raises(ValueError, match="within"):
+        avg.reset(2.0)

@@ -481,8 +481,6 @@ def _compare(design: LQDesign, seq, n_observe: int):
 
 def _design(step_design_model, sensors):
     model, _trim = step_design_model
-    from dlc.linearize import linearize  # noqa: F401 - the model is the session fixture's
-
     return design_lq(model, LQConfig(sensors=sensors))
 
 

@@ -36,7 +36,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from dlc.laws.base import Measurement, SurfaceLimits
+from dlc.laws.base import PLAUSIBLE_BOUNDS, Measurement, SurfaceLimits
 from dlc.laws.estimation import (G0_MPS2, EngageReference, InertialEstimator,
                                  RadarBaroInertialFilter, ValidityGuard, WindAlphaEstimator)
 from dlc.laws.trim_alpha import MovingAverage
@@ -163,7 +163,8 @@ class DLCFrontEnd:
         self.limits = limits
         self.law_name = law_name
         self.stick = StickMapper(stick)
-        self.alpha_trim = MovingAverage(trim_alpha_window)
+        # an α_trim beyond the plausible α is held like a NaN (a 1e300 would stay in the average for a window)
+        self.alpha_trim = MovingAverage(trim_alpha_window, bound=PLAUSIBLE_BOUNDS["alpha_rad"])
         self.guard = ValidityGuard()
         self.sensors = sensors
         self.sensed = is_sensed(sensors)

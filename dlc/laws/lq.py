@@ -39,7 +39,7 @@ from dlc.laws.base import Commands, Measurement, PilotInput, SurfaceLimits, chec
 from dlc.laws.base import plausible, slots_constructor
 from dlc.laws.dlc_front import ENGAGE_TAU_S, DLCFrontEnd, check_sensor_config, is_sensed
 from dlc.laws.monitor import ACTUATOR_TIME_CONSTANT_S
-from dlc.laws.reference_model import GammaReferenceModel, check_omega, feedforward_gains, theta_assist, trajectory_surfaces
+from dlc.laws.reference_model import GammaReferenceModel, check_omega, feedforward_gains, theta_assist
 from dlc.laws.reserve import CanardReserve, CanardReserveConfig
 from dlc.laws.trim_alpha import DEFAULT_WINDOW, check_window
 from dlc.linear_model import LinearModel, pitch_model

@@ -27,8 +27,6 @@ from __future__ import annotations
 
 import math
 
-import numpy as np
-
 from dlc.laws.estimation import G0_MPS2, Lowpass2, first_order_lowpass
 
 

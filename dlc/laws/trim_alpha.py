@@ -35,6 +35,10 @@ class MovingAverage:
     ----------
     window : int
         Number of samples averaged (≥ 1). Default 2000 (thesis §4.4.1).
+    bound : float
+        Samples with \|x\| > ``bound`` are treated like non-finite ones (held, counted): one
+        finite but absurd sample (1e300 from a broken unit) would otherwise stay in the
+        average for a whole window. Default ∞ (no bound).
 
     Notes
     -----
@@ -51,9 +55,12 @@ class MovingAverage:
     1.0
     """
 
-    def __init__(self, window: int = DEFAULT_WINDOW):
+    def __init__(self, window: int = DEFAULT_WINDOW, bound: float = math.inf):
         check_window(window, "window")
+        if not (isinstance(bound, (int, float)) and not isinstance(bound, bool) and bound > 0.0):
+            raise ValueError(f"bound must be a number > 0, got {bound!r}")
         self.window = int(window)
+        self.bound = float(bound)
         self._buf = [0.0] * self.window  # Python floats: the average stays a float (no NumPy scalars downstream)
         self._sum = 0.0
         self._i = 0
@@ -67,10 +74,10 @@ class MovingAverage:
         return self._sum / self.window if self._ready else float("nan")
 
     def reset(self, x: float) -> None:
-        """Fill the window with ``x`` (must be finite)."""
+        """Fill the window with ``x`` (must be finite and within ``bound``)."""
         x = float(x)
-        if not math.isfinite(x):
-            raise ValueError(f"x must be finite to reset the moving average, got {x}")
+        if not (math.isfinite(x) and -self.bound <= x <= self.bound):
+            raise ValueError(f"x must be finite and within ±{self.bound:g} to reset the moving average, got {x}")
         self._buf = [x] * self.window
         self._sum = x * self.window
         self._i = 0
@@ -80,7 +87,7 @@ class MovingAverage:
     def update(self, x: float) -> float:
         """Push one sample and return the average of the last ``window`` samples."""
         x = float(x)
-        if not math.isfinite(x):
+        if not (math.isfinite(x) and -self.bound <= x <= self.bound):
             self.invalid_count += 1
             return self.value
         if not self._ready:
