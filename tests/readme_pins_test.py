@@ -481,16 +481,17 @@ def test_full_campaign_pins(tmp_path, capsys):
     assert len(set(single)) == 8
     assert "every single stuck or floating surface on the runway in **12 of 12** for LQ and MPC" in README
     assert all(rows[(c, law)]["on_runway_pct"] == 100.0 for c in single for law in ("lq", "mpc"))
-    for law, txt in (("lq", "0.34"), ("mpc", "0.26")):
+    for law, txt in (("lq", "0.34"), ("mpc", "0.27")):
         pin(max(rows[(c, law)]["detected_s"] for c in set(single)), txt, f"**{txt} s**")
     sev = [rows[("air-turbulence-severe", law)] for law in ("lq", "mpc")]
     assert all(r["departures"] == 0 for r in sev)
     pin(max(r["canard_on_stop_s"] for r in sev), "0.27", "canard on a stop ≤ 0.27 s")
-    for law, txt in (("lq", "4.7"), ("mpc", "5.6")):
-        pin(max(rows[(c, law)]["bank_after_fault_deg"] for c in set(single)), txt, f"reaches 4.7° (LQ) / 5.6° (MPC")
+    for law, txt in (("lq", "4.9"), ("mpc", "6.0")):
+        pin(max(rows[(c, law)]["bank_after_fault_deg"] for c in set(single)), txt, "reaches 4.9° (LQ) / 6.0° (MPC")
     pin(max(rows[("nominal", law)]["max_bank_deg"] for law in ("lq", "mpc")), "3.4", "against 3.4° without a failure")
-    for law in ("lq", "mpc"):
+    assert "runaway 12 of 12 (LQ) / 11 of 12 (MPC) on the runway\n(12–13° bank)" in README
+    for law, n_on, bank in (("lq", 12, "12"), ("mpc", 11, "13")):
         r = rows[("fault-elevon-left-inner-runaway", law)]
-        assert round(r["on_runway_pct"] * 12 / 100) == 11  # "runaway 11 of 12 on the runway"
-        pin(r["bank_after_fault_deg"], "13", "(13° bank)")
+        assert round(r["on_runway_pct"] * 12 / 100) == n_on
+        pin(r["bank_after_fault_deg"], bank, "(12–13° bank)")
         assert round(rows[("fault-elevon-left-pair-stuck", law)]["on_runway_pct"] * 12 / 100) == 7
