@@ -64,8 +64,12 @@ STATUS_INFEASIBLE_START = int(QPStatus.INFEASIBLE)
 STATUS_NONFINITE = int(QPStatus.NUMERICAL_ERROR)
 STATUS_NAMES = ("converged", "max_iter", "no_step", "infeasible_start", "nonfinite")
 
-#: LLVM fast-math flags that keep NaN/Inf semantics (the checks must survive)
-_FM = {"reassoc", "contract", "nsz", "arcp"}
+#: LLVM fast-math flags that keep NaN/Inf semantics (the checks must survive). Not "contract":
+#: with it, LLVM fuses multiply-adds differently when a kernel is compiled in the running process
+#: and when it is loaded from Numba's cache, so the first process on a cold cache solved the QPs
+#: to different roundings than every later one (a sensed MPC approach then touched down
+#: 0.8 m apart); tests/fastmpc_reproducible_test.py
+_FM = {"reassoc", "nsz", "arcp"}
 
 
 # ---------------------------------------------------------------------------
