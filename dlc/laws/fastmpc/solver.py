@@ -67,8 +67,8 @@ STATUS_NAMES = ("converged", "max_iter", "no_step", "infeasible_start", "nonfini
 #: LLVM fast-math flags that keep NaN/Inf semantics (the checks must survive). Not "contract":
 #: with it, LLVM fuses multiply-adds differently when a kernel is compiled in the running process
 #: and when it is loaded from Numba's cache, so the first process on a cold cache solved the QPs
-#: to different roundings than every later one (a sensed MPC approach then touched down
-#: 0.8 m apart); tests/fastmpc_reproducible_test.py
+#: to different roundings than every later one (a sensed approach amplifies that to a different
+#: touchdown); tests/fastmpc_reproducible_test.py, docs/mpc.md "Reproducible on a cold cache"
 _FM = {"reassoc", "nsz", "arcp"}
 
 
