@@ -163,19 +163,12 @@ class GammaReferenceModel:
     def update(self, dgamma_ref_rad: float) -> np.ndarray:
         """One step towards ``dgamma_ref_rad``; returns [Δγm, γ̇m, γ̈m] (for n = 2, γ̈m from
         the model's equation at the new state and reference). A non-finite reference holds
-        the model (the state is not changed)."""
-        if math.isfinite(dgamma_ref_rad):
-            self._r = float(dgamma_ref_rad)
-            self.state = self._A @ self.state + self._B * self._r
-        if self.order == 3:
-            return self.state.copy()
-        acc = float(self._Ac[-1] @ self.state + self._Bc[-1] * self._r)
-        return np.array([self.state[0], self.state[1], acc])
+        the model (the state is not changed). :meth:`update_scalar` as an array."""
+        return np.array(self.update_scalar(dgamma_ref_rad))
 
     def update_scalar(self, dgamma_ref_rad: float) -> tuple[float, float, float]:
         """:meth:`update` in scalar form (the per-step path of the LQ law): returns
-        (Δγm, γ̇m, γ̈m) as floats. The same model to rounding (:meth:`update`'s products go
-        through NumPy/OpenBLAS, which fuses multiply-adds)."""
+        (Δγm, γ̇m, γ̈m) as floats (the exact-discretised model's products written out)."""
         s = self._s
         if _isfinite(dgamma_ref_rad):
             r = self._r = float(dgamma_ref_rad)

@@ -77,20 +77,16 @@ class CanardReserve:
         return cls(float(B[1, 0]), float(B[1, 1]), limits, config)
 
     def apply(self, u: np.ndarray) -> np.ndarray:
-        c, e = float(u[0]), float(u[1])
-        self.active, self.moved_rad = False, 0.0
-        if not self.config.enabled or self.c_lo <= c <= self.c_hi:
-            return u
-        return np.array(self._split(c, e))
+        """:meth:`apply_scalar` on a 2-vector ``u`` (returned as it is when the reserve is not active)."""
+        c2, e2 = self.apply_scalar(float(u[0]), float(u[1]))
+        return np.array([c2, e2]) if self.active else u
 
     def apply_scalar(self, c: float, e: float) -> tuple[float, float]:
-        """:meth:`apply` on floats: ``(δc, δe)`` [rad] → ``(δc', δe')`` (the per-step form)."""
+        """``(δc, δe)`` [rad] → ``(δc', δe')``: the canard beyond its soft limit is moved back to
+        it and the elevator takes over the pitching moment (the per-step form)."""
         self.active, self.moved_rad = False, 0.0
         if not self.config.enabled or self.c_lo <= c <= self.c_hi:
             return c, e
-        return self._split(c, e)
-
-    def _split(self, c: float, e: float) -> tuple[float, float]:
         target = self.c_hi if c > self.c_hi else self.c_lo
         dc = c - target
         e2 = e + self.ratio * dc
