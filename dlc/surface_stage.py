@@ -41,6 +41,7 @@ from dlc import properties as P
 from dlc.faults import Fault, FaultInjector
 from dlc.laws.allocation import SURFACES as SIX, AllocationConfig, ControlAllocator
 from dlc.laws.monitor import SURFACES as SEVEN, MonitorConfig, SurfaceMonitor, ActiveTestSignal, ActiveTestConfig
+from dlc.laws.monitor_kernel import MonitorBank, bank_step
 from dlc.laws.reversion import PITCH_ROLL, FaultEvent, ReversionConfig, ReversionPolicy
 
 _DEG = math.pi / 180.0
@@ -105,12 +106,16 @@ class SurfaceStage:
         stuck, the healthy one where the conventional law puts it) are cancelled by
         aileron and rudder added to the lateral law's commands (feed-forward from the
         measured canard positions, :func:`lateral_trim_matrix`; docs/faults.md §5)
+    compiled_monitor : (default True) until the first fault is injected or declared, the seven
+        monitors and lock-ins run as one compiled call per frame
+        (:class:`dlc.laws.monitor_kernel.MonitorBank`, the same floats as the objects' Python
+        updates); then, and with False, the :class:`~dlc.laws.monitor.ActuatorMonitor` objects
     """
 
     def __init__(self, faults=(), *, effectiveness=None, accommodate: bool = True,
                  monitor_config: MonitorConfig | None = None, reversion_config: ReversionConfig | None = None,
                  canard_pair: bool = False, test_signal=True, test_effectiveness=None,
-                 canard_asymmetry_trim: bool = True):
+                 canard_asymmetry_trim: bool = True, compiled_monitor: bool = True):
         faults = list(faults or ())
         for f in faults:
             if not isinstance(f, Fault):
@@ -144,6 +149,8 @@ class SurfaceStage:
         self._test_d = None
         self.canard_asymmetry_trim = bool(canard_asymmetry_trim)
         self._trim = None  # (kL, kR) rows: aileron, rudder [deg per deg of each canard] while trimming
+        self.compiled_monitor = bool(compiled_monitor)
+        self._bank: MonitorBank | None = None  # the monitors as one compiled call (healthy frames)
 
     # ------------------------------------------------------------------ binding
     def bind(self, sim):
@@ -153,6 +160,7 @@ class SurfaceStage:
         s = lambda p: sim.node(p).set_double_value  # noqa: E731
         self._get_t = g(P.SIM_TIME_S)
         self._pairs = tuple((self.monitor.monitors[n], g(P.SURFACE_CMD_DEG[n]), g(P.SURFACE_POS_DEG[n])) for n in SEVEN)
+        self._getters14 = tuple(f for _, gc, gp in self._pairs for f in (gc, gp))
         self._get_pos6 = tuple(g(P.SURFACE_POS_DEG[n]) for n in SIX)
         self._get_ext = (g(P.EXT_CANARD_CMD_DEG), g(P.EXT_ELEVATOR_CMD_DEG), g(P.EXT_AILERON_CMD_DEG))
         self._get_engage = (g(P.EXT_PITCH_ENGAGE), g(P.EXT_LATERAL_ENGAGE))
@@ -167,6 +175,7 @@ class SurfaceStage:
     def release(self) -> None:
         """Unbind from the simulator: the FCS mixes again (per-surface command mode off)."""
         if self.sim is not None:
+            self._leave_bank()
             self._set_per_surface(0.0)
             self.test_signal = None
         self.sim = None
@@ -177,6 +186,7 @@ class SurfaceStage:
         if self.sim is None:
             raise RuntimeError("SurfaceStage.start: bind it to a simulator first (Simulator.set_surface_stage)")
         self.t0_s = float(t0_s)
+        self._leave_bank()
         self.monitor.reset({n: gp() for (_, _, gp), n in zip(self._pairs, SEVEN)})
         self.policy.reset()
         self.allocator = None
@@ -195,12 +205,56 @@ class SurfaceStage:
                 self._test_E = test_effectiveness()
             self.test_signal = ActiveTestSignal(self.test_config, self._test_E)
         self._test_d = None
+        if self.compiled_monitor:
+            mon = self.monitor
+            self._bank = bank = MonitorBank([mon._monitors[n] for n in SEVEN], self.test_config)
+            if self.test_signal is not None:
+                bank.set_test_signal(self.test_signal)
+            mon.bank = bank
+            bank.load()
+
+    def _leave_bank(self) -> None:
+        """The monitor objects take over from the compiled bank (their state brought up to date)."""
+        bank = self._bank
+        if bank is not None:
+            mon = self.monitor
+            if mon.bank_dirty:
+                mon.bank_dirty = False
+                bank.store()
+            mon.bank = None
+            self._bank = None
+
+    def _bank_frame(self, td) -> bool:
+        """The monitors' frame as one compiled call; True if a failure was declared (then the
+        objects have taken over, :attr:`_bank` is None, and the failures are declared)."""
+        gc0, gp0, gc1, gp1, gc2, gp2, gc3, gp3, gc4, gp4, gc5, gp5, gc6, gp6 = self._getters14
+        if td is not None:
+            ts = self.test_signal
+            mode, sn, cs = 1, ts.sn, ts.cs
+        else:
+            mode, sn, cs = (2 if self._test_d is not None else 0), 0.0, 0.0
+        bank = self._bank
+        if not bank_step(gc0(), gp0(), gc1(), gp1(), gc2(), gp2(), gc3(), gp3(), gc4(), gp4(), gc5(), gp5(),
+                         gc6(), gp6(), mode, sn, cs, bank.S):
+            self.monitor.bank_dirty = True
+            self._test_d = td
+            return False
+        flags = bank.flags()
+        self.monitor.bank_dirty = True
+        self._leave_bank()
+        mons = [m for m, _, _ in self._pairs]
+        new = [mons[i].declare_by_residual(0.0) for i in range(7) if flags[i] == 1]
+        new += [mons[i].declare_by_test(0.0) for i in range(7) if flags[i] == 2]
+        self._test_d = td
+        self._declared(new)
+        return True
 
     # ------------------------------------------------------------------ the frame
     def _step(self) -> bool:
         inj = self.injector
         if inj._next < len(inj.faults):
             for f in inj.apply(self.sim, self._get_t()):
+                self._leave_bank()  # injected: the objects run the monitors (watch, declarations)
                 self._watch.append(self.monitor.monitors[f.surface])
         td = None
         if self.test_signal is not None and not self._revert_frames and self._get_engage[0]() > 0.5 \
@@ -217,6 +271,9 @@ class SurfaceStage:
         elif self._test_d is not None:  # the test stopped (DLC disengaged): the FCS mixes again
             self._set_per_surface(0.0)
         ok = self._fdm_run()
+        if self._bank is not None:
+            self._bank_frame(td)
+            return ok
         new = None
         for m, gc, gp in self._pairs:
             f = m.update(0.0, gc(), gp())

@@ -182,6 +182,11 @@ class ActuatorMonitor:
             self.tcount -= 1
         if self.tcount < cfg.persistence_frames:
             return None
+        return self.declare_by_test(t_s)
+
+    def declare_by_test(self, t_s: float) -> Failure:
+        """The lock-in's counter reached its persistence in this frame (:meth:`test`): the failure,
+        kind :meth:`classify`, else stuck when not moving, floating when it moves."""
         k = self.classify()
         if k is None or k == "slow":
             h = self.hist
@@ -189,6 +194,12 @@ class ActuatorMonitor:
             k = "floating" if moving else "stuck"
         self.kind = k
         self.failure = Failure(self.surface, k, float(t_s), self.position_deg, self.residual_deg)
+        return self.failure
+
+    def declare_by_residual(self, t_s: float) -> Failure:
+        """The residual's counter reached its persistence in this frame (:meth:`update`): the failure."""
+        self.kind = self.classify() or "floating"
+        self.failure = Failure(self.surface, self.kind, float(t_s), self.position_deg, self.residual_deg)
         return self.failure
 
     def test_pause(self) -> None:
@@ -262,9 +273,7 @@ class ActuatorMonitor:
         elif self.count > 0:
             self.count -= 1
         if self.count >= cfg.persistence_frames:
-            self.kind = self.classify() or "floating"
-            self.failure = Failure(self.surface, self.kind, float(t_s), measured_deg, self.residual_deg)
-            return self.failure
+            return self.declare_by_residual(t_s)  # self.position_deg is measured_deg
         return None
 
     def classify(self) -> str | None:
@@ -322,14 +331,29 @@ class SurfaceMonitor:
         self.config = config if config is not None else MonitorConfig()
         if not isinstance(self.config, MonitorConfig):
             raise ValueError(f"config must be a MonitorConfig, got {type(self.config).__name__}")
-        self.monitors = {s: ActuatorMonitor(s, self.config) for s in surfaces}
+        self._monitors = {s: ActuatorMonitor(s, self.config) for s in surfaces}
         self.failures: dict[str, Failure] = {}
         self.events: list[Failure] = []
+        #: a :class:`dlc.laws.monitor_kernel.MonitorBank` holding the monitors' state while the
+        #: surface stage runs them as one compiled call (None: the objects hold it)
+        self.bank = None
+        self.bank_dirty = False  # the bank's state is newer than the objects'
+
+    @property
+    def monitors(self) -> dict:
+        """Surface → :class:`ActuatorMonitor` (brought up to date from :attr:`bank` first)."""
+        if self.bank_dirty:
+            self.bank_dirty = False
+            self.bank.store()
+        return self._monitors
 
     def reset(self, positions_deg: dict) -> None:
         """Start on the measured positions (dict surface → deg); clears the failures."""
-        for s, m in self.monitors.items():
+        self.bank_dirty = False
+        for s, m in self._monitors.items():
             m.reset(positions_deg.get(s, 0.0))
+        if self.bank is not None:
+            self.bank.load()
         self.failures, self.events = {}, []
 
     def update(self, t_s: float, commands_deg: dict, measured_deg: dict) -> list[Failure]:
@@ -446,12 +470,14 @@ class ActiveTestSignal:
         self.amplitude_deg = tuple(math.hypot(a, b) for a, b in zip(self.s, self.c))
         self.w = 2.0 * math.pi * config.frequency_hz / BASE_RATE_HZ  # rad per frame
         self.frame = 0
+        self.sn = self.cs = 0.0  # sin and cos of the last frame's phase
 
     def next(self) -> tuple[tuple, tuple]:
         """(d, d̃) of the six surfaces for this frame; advances one frame."""
         th = self.w * self.frame
         self.frame += 1
-        sn, cs = math.sin(th), math.cos(th)
+        self.sn = sn = math.sin(th)
+        self.cs = cs = math.cos(th)
         s0, s1, s2, s3, s4, s5 = self.s
         c0, c1, c2, c3, c4, c5 = self.c
         d = (s0 * sn + c0 * cs, s1 * sn + c1 * cs, s2 * sn + c2 * cs, s3 * sn + c3 * cs, s4 * sn + c4 * cs,
