@@ -259,7 +259,8 @@ class SurfaceStage:
         td = None
         if self.test_signal is not None and not self._revert_frames and self._get_engage[0]() > 0.5 \
                 and self._get_engage[1]() > 0.5:
-            td = self.test_signal.next()
+            # the compiled bank recomputes the quadrature from the phase: the commands only
+            td = (self.test_signal.next_d(), None) if self._bank is not None else self.test_signal.next()
         if self._revert_frames:
             self._hand_back()
             if self._trim is not None and self._get_engage[1]() > 0.5:

@@ -202,3 +202,10 @@ def test_a_flight_whose_fault_the_compiled_bank_declares_equals_the_python_monit
         assert np.array_equal(ra[c], rb[c], equal_nan=True), c
     assert ea == eb and fa == fb
     assert [f.surface for f in fa] == ["elevon-left-outer"]
+
+
+def test_next_d_is_next_without_the_quadrature():
+    a, b = ActiveTestSignal(ActiveTestConfig(), _E), ActiveTestSignal(ActiveTestConfig(), _E)
+    for _ in range(100):
+        d, _dq = a.next()
+        assert b.next_d() == d and (a.sn, a.cs) == (b.sn, b.cs)

@@ -487,6 +487,18 @@ class ActiveTestSignal:
         return d, dq
 
 
+    def next_d(self) -> tuple:
+        """d of the six surfaces for this frame (as :meth:`next`, without the quadrature); advances one frame."""
+        th = self.w * self.frame
+        self.frame += 1
+        self.sn = sn = math.sin(th)
+        self.cs = cs = math.cos(th)
+        s0, s1, s2, s3, s4, s5 = self.s
+        c0, c1, c2, c3, c4, c5 = self.c
+        return (s0 * sn + c0 * cs, s1 * sn + c1 * cs, s2 * sn + c2 * cs, s3 * sn + c3 * cs, s4 * sn + c4 * cs,
+                s5 * sn + c5 * cs)
+
+
 class LockIn:
     """Sliding-window correlation of a monitor's residual with its test signal (one surface).
 
