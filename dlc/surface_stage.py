@@ -343,10 +343,17 @@ class SurfaceStage:
 
     def _mix(self, d) -> None:
         """Today's mix (docs/fcs.md §1) plus the test signal, per surface (the actuators clamp the travel)."""
-        c, e, a = (g() for g in self._get_ext)
-        u = (c, c, e + a, e + a, e - a, e - a)
-        for s, ui, di in zip(self._set_six, u, d):
-            s(ui + di)
+        gc, ge, ga = self._get_ext
+        c, e, a = gc(), ge(), ga()
+        ep, em = e + a, e - a
+        s0, s1, s2, s3, s4, s5 = self._set_six
+        d0, d1, d2, d3, d4, d5 = d
+        s0(c + d0)
+        s1(c + d1)
+        s2(ep + d2)
+        s3(ep + d3)
+        s4(em + d4)
+        s5(em + d5)
         self._set_per_surface(1.0)
 
     def _allocate(self, d=None) -> None:
