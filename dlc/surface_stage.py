@@ -24,7 +24,9 @@ merged law commands to the external interface,
    where the surfaces are (bumpless); the lateral law keeps the roll axis.
 
 Healthy aircraft (no declared failure): the stage only reads 14 properties and runs the
-monitor; the FCS mixes the laws' commands as without it (nominal results identical).
+monitor (until the first fault is injected or declared, the seven monitors and lock-ins as one
+compiled call, :class:`dlc.laws.monitor_kernel.MonitorBank`, the same floats); the FCS mixes the
+laws' commands as without it (nominal results identical).
 
 The laws see nothing of this (they keep flying their axes); what the pilot is told is
 :attr:`SurfaceStage.events` (:class:`dlc.laws.reversion.FaultEvent`), which

@@ -31,7 +31,10 @@ the threshold reaches ``persistence_frames`` (the counter goes up by 1 per frame
 over, down by 1 per frame under; latched once declared). The kind is estimated
 from the measured motion over the last ``window_frames`` (see :meth:`classify`).
 
-Scalar Python floats only: it runs every 120 Hz frame for the seven surfaces.
+Scalar Python floats only: it runs every 120 Hz frame for the seven surfaces. The surface
+stage runs the same update for all seven (and the lock-ins) as one compiled call while no
+surface has failed (:mod:`dlc.laws.monitor_kernel`, bit for bit); these objects are the
+reference and take over from the first injection or declaration on.
 """
 
 from __future__ import annotations
