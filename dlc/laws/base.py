@@ -301,45 +301,20 @@ class SurfaceLimits:
         return math.radians(self.rate_dps)
 
 
-def _twin(cls, names):
-    """A plain class with ``cls``'s slots (same names, same order, same layout): an instance
-    filled through ordinary attribute stores can become a ``cls`` by ``__class__``
-    assignment, which skips the frozen ``__init__`` (``object.__setattr__`` per field) and the
-    slot descriptors' ``__set__`` calls. None if ``cls``'s layout does not allow it."""
-    if tuple(getattr(cls, "__slots__", ())) != tuple(names) or hasattr(cls, "__weakref__"):
-        return None
-    twin = type(f"_{cls.__name__}Builder", (), {"__slots__": tuple(names)})
-    try:
-        o = object.__new__(twin)
-        for n in names:
-            setattr(o, n, None)
-        o.__class__ = cls
-    except TypeError:  # pragma: no cover - an interpreter that refuses the layout
-        return None
-    return twin
-
-
 def slots_constructor(cls):
     """A positional constructor ``mk(v0, v1, ...) -> cls`` for a frozen ``slots=True``
-    dataclass that skips the frozen ``__init__`` (which goes through ``object.__setattr__``
-    per field): the slots are filled on a twin class of the same layout, then the
-    instance's class is set to ``cls`` (else through the slot descriptors). The result is
+    dataclass that fills the slots through their descriptors, skipping the frozen
+    ``__init__`` (which goes through ``object.__setattr__`` per field). The result is
     an ordinary, equal, frozen instance; no defaults, no checks: for the per-step hot
     paths (:class:`Measurement` in the loop, :class:`Commands`, :class:`PilotInput`)."""
     import dataclasses
 
     names = [f.name for f in dataclasses.fields(cls)]
     args = ", ".join(f"v{i}" for i in range(len(names)))
-    twin = _twin(cls, names)
-    if twin is not None:
-        body = "".join(f"    o.{n} = v{i}\n" for i, n in enumerate(names))
-        src = f"def make({args}, *, _new=object.__new__, _B=_twin, _C=_cls):\n    o = _new(_B)\n{body}    o.__class__ = _C\n    return o\n"
-        ns = {"_twin": twin, "_cls": cls}
-    else:  # pragma: no cover
-        binds = ", ".join(f"_s{i}=_setters[{i}]" for i in range(len(names)))
-        body = "".join(f"    _s{i}(o, v{i})\n" for i in range(len(names)))
-        src = f"def make({args}, *, _new=object.__new__, _C=_cls, {binds}):\n    o = _new(_C)\n{body}    return o\n"
-        ns = {"_setters": [cls.__dict__[n].__set__ for n in names], "_cls": cls}
+    binds = ", ".join(f"_s{i}=_setters[{i}]" for i in range(len(names)))
+    body = "".join(f"    _s{i}(o, v{i})\n" for i in range(len(names)))
+    src = f"def make({args}, *, _new=object.__new__, _C=_cls, {binds}):\n    o = _new(_C)\n{body}    return o\n"
+    ns = {"_setters": [cls.__dict__[n].__set__ for n in names], "_cls": cls}
     exec(src, ns)  # noqa: S102 - generated from the dataclass field names only
     make = ns["make"]
     make.__doc__ = f"Positional fast constructor of {cls.__name__} ({', '.join(names)})."
@@ -347,26 +322,17 @@ def slots_constructor(cls):
 
 
 def _measurement_factory():
-    """A constructor ``mk(values) -> Measurement`` several times as fast as
-    ``Measurement(*values)``: the slots are filled on a twin class of the same layout
-    (:func:`_twin`), then the instance's class is set to Measurement (else through the slot
-    descriptors; the frozen dataclass's ``__init__`` goes through ``object.__setattr__``
+    """A constructor ``mk(values) -> Measurement`` about twice as fast as
+    ``Measurement(*values)``: it fills the slots through their descriptors
+    (the frozen dataclass's ``__init__`` goes through ``object.__setattr__``
     per field). The result is an ordinary, equal, frozen Measurement."""
     import dataclasses
 
-    names = [f.name for f in dataclasses.fields(Measurement)]
-    twin = _twin(Measurement, names)
-    if twin is not None:
-        body = "".join(f"    o.{n} = v[{i}]\n" for i, n in enumerate(names))
-        src = (f"def make_measurement(v, _new=object.__new__, _B=_twin, _M=Measurement):\n    o = _new(_B)\n{body}"
-               f"    o.__class__ = _M\n    return o\n")
-        ns = {"_twin": twin, "Measurement": Measurement}
-    else:  # pragma: no cover
-        setters = [Measurement.__dict__[n].__set__ for n in names]
-        args = ", ".join(f"_s{i}=_setters[{i}]" for i in range(len(setters)))
-        body = "".join(f"    _s{i}(o, v[{i}])\n" for i in range(len(setters)))
-        src = f"def make_measurement(v, _new=object.__new__, _M=Measurement, {args}):\n    o = _new(_M)\n{body}    return o\n"
-        ns = {"_setters": setters, "Measurement": Measurement}
+    setters = [Measurement.__dict__[f.name].__set__ for f in dataclasses.fields(Measurement)]
+    args = ", ".join(f"_s{i}=_setters[{i}]" for i in range(len(setters)))
+    body = "".join(f"    _s{i}(o, v[{i}])\n" for i in range(len(setters)))
+    src = f"def make_measurement(v, _new=object.__new__, _M=Measurement, {args}):\n    o = _new(_M)\n{body}    return o\n"
+    ns = {"_setters": setters, "Measurement": Measurement}
     exec(src, ns)  # noqa: S102 - generated from the dataclass field names only
     return ns["make_measurement"]
 
