@@ -81,6 +81,10 @@ from dlc.laws.base import slots_constructor
 from dlc.laws.fastmpc.problem import M_THETA_GAMMA, build_problem
 from dlc.laws.fastmpc.solver import STATUS_MAX_ITER, STATUS_NAMES, FastMPCSolver
 from dlc.laws.dlc_front import DLCFrontEnd, check_sensor_config, is_sensed
+from dlc.laws.mpc_kernel import NOT_FINITE_ESTIMATE as _NOT_FINITE_ESTIMATE
+from dlc.laws.mpc_kernel import RESERVE as _RESERVE
+from dlc.laws.mpc_kernel import apply_time_update as _apply_time_update
+from dlc.laws.mpc_kernel import measure_target as _measure_target
 from dlc.laws.mpc_reserve import TargetReserve, target_system
 from dlc.laws.reserve import CanardReserveConfig
 from dlc.laws.estimation import Lowpass2
@@ -596,6 +600,17 @@ class MPCLaw:
         self._alpha_wind_prev_rad = 0.0
         self.gust_lead_rate_radps = 0.0  # α̇_w low-passed at gust_lead_tau_s (gust_lead_s)
         self._speed_lp = Lowpass2(self.config.speed_cutoff_hz, self.dt_s)
+        # work arrays of the compiled per-sample steps (dlc.laws.mpc_kernel), allocated once per engage
+        nx, ne = self.nx, 2 * self.nx + self.ng
+        ny = nx + self.ng
+        self._y = np.zeros(ny)
+        self._ws, self._a1, self._a2 = np.zeros(ne), np.zeros(ne), np.zeros(ne)
+        self._r_ce, self._r_m = np.zeros(ny), np.zeros(ny)
+        self._w_known, self._d_hat = np.zeros(nx), np.zeros(nx)
+        self._rhs, self._t = np.zeros(nx + 3), np.zeros(nx + 2)
+        self._xr, self._ur = np.zeros(nx), np.zeros(2)
+        self._k = np.zeros(7)
+        self._du = self.config.limits.rate_radps * self.dt_s
 
     def set_stick_mode(self, mode: str) -> None:
         """Switch the stick mode in flight ("delta" | "setpoint"); set-point →
@@ -653,8 +668,28 @@ class MPCLaw:
         # travel about the positions at engage (not the absolute travel)
         self._lo_dev, self._hi_dev = self._limits_dev()  # constant while engaged (u0 is)
         self.solver.set_amplitude_limits(*self._limits_dev())
+        self._bind_kernel_constants()
         self._lq_engaged = False
         self._engaged = True
+
+    def _bind_kernel_constants(self) -> None:
+        """The engagement's constants of :func:`dlc.laws.mpc_kernel.measure_target` (from the design,
+        the config and the amplitude limits, which are constant while engaged)."""
+        cfg, d = self.config, self.design
+        k = self._k
+        k[0] = 1.0 if cfg.gust_model else 0.0
+        k[1] = 1.0 if cfg.gust_model and cfg.gust_rate_model else 0.0
+        k[2] = 1.0 if cfg.speed_model and d.E_speed is not None else 0.0
+        k[3] = 1.0 if self.reserve.config.enabled else 0.0
+        if k[3]:
+            k[4], k[5] = self.reserve.soft_limits(self._lo_dev, self._hi_dev)
+        k[6] = 1.0 if self.ng else 0.0
+        # C-contiguous float64 (the kernels' BLAS products are NumPy's then; no copy when they are)
+        self._mats = tuple(np.ascontiguousarray(a, dtype=np.float64) for a in (d.M_kf, d.Ce, d.T_target, d.Ae, d.Be))
+        z = np.zeros(self.nx)
+        self._E_gust = d.E_gust if k[0] else z
+        self._E_gust_rate = d.E_gust_rate if k[1] else z
+        self._E_speed = d.E_speed if k[2] else z
 
     def _limits_dev(self):
         cfg = self.config
@@ -699,36 +734,47 @@ class MPCLaw:
                 self.alpha_wind_rad += lag * (a_w - self.alpha_wind_rad)
             else:
                 alpha = meas.alpha_rad - self.alpha_wind_rad
-        y = [alpha - a_trim - self.alpha_bias_rad, meas.q_radps, theta - self.theta0_rad]
+        y0 = alpha - a_trim - self.alpha_bias_rad
+        y2 = theta - self.theta0_rad
+        y = self._y
         if self.nx == 5:
-            y += [meas.canard_rad - self.u0[0], meas.elevator_rad - self.u0[1]]
-        if self.ng:
-            y.append(gamma - self.gamma0_rad)  # measured Δγ (relative to the ground)
-        if not all(map(_isfinite, y)):
-            self.invalid_count += 1
-            return self._commands()
-        y = np.array(y)
+            u0 = self.u0
+            y3, y4 = meas.canard_rad - u0[0], meas.elevator_rad - u0[1]
+            if self.ng:
+                y5 = gamma - self.gamma0_rad  # measured Δγ (relative to the ground)
+                if not (_isfinite(y0) and _isfinite(meas.q_radps) and _isfinite(y2) and _isfinite(y3)
+                        and _isfinite(y4) and _isfinite(y5)):
+                    self.invalid_count += 1
+                    return self._commands()
+                y[5] = y5
+            elif not (_isfinite(y0) and _isfinite(meas.q_radps) and _isfinite(y2) and _isfinite(y3)
+                      and _isfinite(y4)):
+                self.invalid_count += 1
+                return self._commands()
+            y[3] = y3
+            y[4] = y4
+        else:
+            if self.ng:
+                y3 = gamma - self.gamma0_rad
+                if not (_isfinite(y0) and _isfinite(meas.q_radps) and _isfinite(y2) and _isfinite(y3)):
+                    self.invalid_count += 1
+                    return self._commands()
+                y[3] = y3
+            elif not (_isfinite(y0) and _isfinite(meas.q_radps) and _isfinite(y2)):
+                self.invalid_count += 1
+                return self._commands()
+        y[0] = y0
+        y[1] = meas.q_radps
+        y[2] = y2
         nx = self.nx
         self.x_meas = y[:nx]
-        # Kalman: measurement update of the prediction made last sample (4.18)
-        xe = self.xe + d.M_kf @ (y - d.Ce @ self.xe)
-        if not np.isfinite(xe).all():
-            self.invalid_count += 1
-            xe = np.concatenate([y[:nx], np.zeros(nx + self.ng)])
-        self.xe = xe
-        x_hat = xe[:nx]
-        d_hat = xe[nx:2 * nx]
-        # target (3.18)/(4.11), least squares; with the γ measurement the model's
-        # γ = θ − α is aimed at γ_r − d̂_γ, so that the measured γ reaches γ_r
-        r_theta = 0.0
+        # the reference Δγ of the target (3.18)/(4.11); with the γ measurement the model's
+        # γ = θ − α is aimed at γ_r − d̂_γ (in the kernel), so that the measured γ reaches γ_r
         r_gamma = self.gamma_ref_rad - self.gamma0_rad
-        if self.ng:
-            r_gamma -= xe[2 * nx]
         if cfg.speed_model and d.E_speed is not None:
             v = meas.speed_mps - self.speed0_mps
             if math.isfinite(v):  # held otherwise
                 self.dspeed_mps = self._speed_lp.update(v)
-        w_known = np.zeros(nx)  # the measured disturbances, held over the horizon
         if self.sensed and self.front.vane_failed:
             # the wind α is no longer known (feed-forward off): no rate from its last step either
             self.gust_rate_radps = self.gust_lead_rate_radps = 0.0
@@ -742,24 +788,30 @@ class MPCLaw:
             a = self._a_gust_lead
             self.gust_lead_rate_radps = a * self.gust_lead_rate_radps + (1.0 - a) * rate
         self._alpha_wind_prev_rad = self.alpha_wind_rad
-        if cfg.gust_model:
-            w_known += d.E_gust * (self.alpha_wind_rad + cfg.gust_lead_s * self.gust_lead_rate_radps)
-            if cfg.gust_rate_model:
-                w_known += d.E_gust_rate * self.gust_rate_radps
-        if cfg.speed_model and d.E_speed is not None:
-            w_known += d.E_speed * self.dspeed_mps
-        d_hat = d_hat + w_known
-        rhs = np.concatenate([-d_hat, [r_theta - r_gamma, 0.0, r_theta]])
-        t = d.T_target @ rhs
-        xr, ur = t[:nx], t[nx:]
+        # Kalman measurement update of the prediction made last sample (4.18), the measured
+        # disturbances w_known held over the horizon (E_gust (α_w + lead), E_gust_rate q_g,
+        # E_speed ΔV), d̂ + w_known, the least-squares target (3.18)/(4.11) and its clip into
+        # the amplitude limits: one compiled call (dlc.laws.mpc_kernel), in place
         lo, hi = self._lo_dev, self._hi_dev  # self._limits_dev(), made at reset
-        # the target's canard kept inside its reserve (pitch balance first, the reference
-        # gives way; dlc.laws.mpc_reserve), then clipped into the amplitude limits
-        xr, ur = self.reserve.apply(xr, ur, rhs, lo, hi)
+        xe = self.xe
+        w_known, d_hat, xr, ur = self._w_known, self._d_hat, self._xr, self._ur
+        M_kf, Ce, T_target, Ae, Be = self._mats
+        code = _measure_target(y, r_gamma, self.alpha_wind_rad + cfg.gust_lead_s * self.gust_lead_rate_radps,
+                               self.gust_rate_radps, self.dspeed_mps, xe, M_kf, Ce, T_target, self._E_gust,
+                               self._E_gust_rate, self._E_speed, lo, hi, self._k, self._ws, self._r_ce, self._r_m,
+                               w_known, d_hat, self._rhs, self._t, xr, ur)
+        if code & _NOT_FINITE_ESTIMATE:
+            self.invalid_count += 1
+        if code & _RESERVE:
+            # the target's canard kept inside its reserve (pitch balance first, the reference
+            # gives way; dlc.laws.mpc_reserve), then clipped into the amplitude limits
+            xr, ur = self.reserve.apply(xr, ur, self._rhs, lo, hi)
+        else:
+            self.reserve.active = False
         self.xr, self.ur = xr, ur
         u_prev = self.u_dev
         t0 = time.perf_counter()
-        st = self.solver.solve(x_hat, u_prev, d_hat, xr, ur, shift=True)
+        st = self.solver.solve(xe[:nx], u_prev, d_hat, xr, ur, shift=True)
         self.solve_us = (time.perf_counter() - t0) * 1e6
         info = self.solver.last
         self.status = STATUS_NAMES[st]
@@ -786,14 +838,9 @@ class MPCLaw:
             u_new = self._fallback(meas, pilot)
         else:
             self._lq_engaged = False
-        # the applied command always meets the rate (vs last applied) and position limits
-        du = self.config.limits.rate_radps * self.dt_s
-        u = _clip(u_new, u_prev - du, u_prev + du)  # np.clip's ufunc, without its Python wrapper
-        u = _clip(u, lo, hi)
-        self.u_dev = u
-        # Kalman time update with the applied command (4.18) (and the measured gust)
-        self.xe = d.Ae @ self.xe + d.Be @ u
-        self.xe[:nx] += w_known
+        # the applied command always meets the rate (vs last applied) and position limits; the
+        # Kalman time update with the applied command (4.18) and the measured gust: one compiled call
+        _apply_time_update(u_new, u_prev, self._du, lo, hi, Ae, Be, w_known, xe, self._a1, self._a2, u_prev)
         return self._commands()
 
     def _fallback(self, meas, pilot) -> np.ndarray:
@@ -846,8 +893,8 @@ class MPCLaw:
         return self._lq
 
     def _commands(self) -> Commands:
-        u = self.u0 + self.u_dev
-        return _commands(float(u[0]), float(u[1]), None, None, None)
+        u0, ud = self.u0, self.u_dev
+        return _commands(float(u0[0] + ud[0]), float(u0[1] + ud[1]), None, None, None)
 
     def telemetry(self) -> dict:
         """Flat dict for the record."""
