@@ -83,6 +83,7 @@ from dlc.laws.fastmpc.solver import STATUS_MAX_ITER, STATUS_NAMES, FastMPCSolver
 from dlc.laws.dlc_front import DLCFrontEnd, check_sensor_config, is_sensed
 from dlc.laws.mpc_kernel import NOT_FINITE_ESTIMATE as _NOT_FINITE_ESTIMATE
 from dlc.laws.mpc_kernel import RESERVE as _RESERVE
+from dlc.laws.mpc_kernel import all_finite as _all_finite
 from dlc.laws.mpc_kernel import apply_time_update as _apply_time_update
 from dlc.laws.mpc_kernel import measure_target as _measure_target
 from dlc.laws.mpc_reserve import TargetReserve, target_system
@@ -827,7 +828,7 @@ class MPCLaw:
         u_new = None
         if ok:
             plan = self.solver.plan_u()
-            if np.isfinite(plan).all():
+            if _all_finite(plan):
                 u_new = plan[0]
                 self._plan = plan
                 self._plan_next = 1
@@ -840,8 +841,9 @@ class MPCLaw:
             self._lq_engaged = False
         # the applied command always meets the rate (vs last applied) and position limits; the
         # Kalman time update with the applied command (4.18) and the measured gust: one compiled call
-        _apply_time_update(u_new, u_prev, self._du, lo, hi, Ae, Be, w_known, xe, self._a1, self._a2, u_prev)
-        return self._commands()
+        c, e = _apply_time_update(u_new, u_prev, self._du, lo, hi, Ae, Be, w_known, xe, self._a1, self._a2, u_prev,
+                                  self.u0)
+        return _commands(c, e, None, None, None)
 
     def _fallback(self, meas, pilot) -> np.ndarray:
         self.fallback_count += 1

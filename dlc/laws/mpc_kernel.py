@@ -119,14 +119,24 @@ def measure_target(y, r_gamma, s_gust, s_rate, s_speed, xe, M_kf, Ce, T_target, 
 
 
 @njit(cache=True)
-def apply_time_update(u_new, u_prev, du, lo, hi, Ae, Be, w_known, xe, a1, a2, u_out):
+def all_finite(a):
+    """``np.isfinite(a).all()`` of a 2-d array."""
+    for i in range(a.shape[0]):
+        for j in range(a.shape[1]):
+            if not math.isfinite(a[i, j]):
+                return False
+    return True
+
+
+@njit(cache=True)
+def apply_time_update(u_new, u_prev, du, lo, hi, Ae, Be, w_known, xe, a1, a2, u_out, u0):
     """One sample after the QP: ``u = clip(clip(u_new, u_prev − du, u_prev + du), lo, hi)`` into
     ``u_out`` (2,) (``u_out`` may be ``u_prev``), then ``xe = Ae @ xe + Be @ u; xe[:nx] += w_known``
-    (in place; a1, a2 work (ne,))."""
-    u0 = _clip1(u_new[0], u_prev[0] - du, u_prev[0] + du)
-    u1 = _clip1(u_new[1], u_prev[1] - du, u_prev[1] + du)
-    u_out[0] = _clip1(u0, lo[0], hi[0])
-    u_out[1] = _clip1(u1, lo[1], hi[1])
+    (in place; a1, a2 work (ne,)). Returns the absolute commands ``(u0[0] + u[0], u0[1] + u[1])``."""
+    c = _clip1(u_new[0], u_prev[0] - du, u_prev[0] + du)
+    e = _clip1(u_new[1], u_prev[1] - du, u_prev[1] + du)
+    u_out[0] = _clip1(c, lo[0], hi[0])
+    u_out[1] = _clip1(e, lo[1], hi[1])
     np.dot(Ae, xe, a1)
     np.dot(Be, u_out, a2)
     nx = w_known.shape[0]
@@ -135,3 +145,4 @@ def apply_time_update(u_new, u_prev, du, lo, hi, Ae, Be, w_known, xe, a1, a2, u_
         if i < nx:
             v += w_known[i]
         xe[i] = v
+    return u0[0] + u_out[0], u0[1] + u_out[1]
