@@ -81,11 +81,12 @@ from dlc.laws.base import slots_constructor
 from dlc.laws.fastmpc.problem import M_THETA_GAMMA, build_problem
 from dlc.laws.fastmpc.solver import STATUS_MAX_ITER, STATUS_NAMES, FastMPCSolver
 from dlc.laws.dlc_front import DLCFrontEnd, check_sensor_config, is_sensed
+from dlc.laws import mpc_kernel as _mk
 from dlc.laws.mpc_kernel import NOT_FINITE_ESTIMATE as _NOT_FINITE_ESTIMATE
 from dlc.laws.mpc_kernel import RESERVE as _RESERVE
 from dlc.laws.mpc_kernel import all_finite as _all_finite
-from dlc.laws.mpc_kernel import apply_time_update as _apply_time_update
-from dlc.laws.mpc_kernel import measure_target as _measure_target
+from dlc.laws.mpc_kernel import apply_time_update as _mk_apply_time_update
+from dlc.laws.mpc_kernel import measure_target as _mk_measure_target
 from dlc.laws.mpc_reserve import TargetReserve, target_system
 from dlc.laws.reserve import CanardReserveConfig
 from dlc.laws.estimation import Lowpass2
@@ -601,17 +602,16 @@ class MPCLaw:
         self._alpha_wind_prev_rad = 0.0
         self.gust_lead_rate_radps = 0.0  # α̇_w low-passed at gust_lead_tau_s (gust_lead_s)
         self._speed_lp = Lowpass2(self.config.speed_cutoff_hz, self.dt_s)
-        # work arrays of the compiled per-sample steps (dlc.laws.mpc_kernel), allocated once per engage
-        nx, ne = self.nx, 2 * self.nx + self.ng
-        ny = nx + self.ng
-        self._y = np.zeros(ny)
-        self._ws, self._a1, self._a2 = np.zeros(ne), np.zeros(ne), np.zeros(ne)
-        self._r_ce, self._r_m = np.zeros(ny), np.zeros(ny)
-        self._w_known, self._d_hat = np.zeros(nx), np.zeros(nx)
-        self._rhs, self._t = np.zeros(nx + 3), np.zeros(nx + 2)
-        self._xr, self._ur = np.zeros(nx), np.zeros(2)
-        self._k = np.zeros(7)
-        self._du = self.config.limits.rate_radps * self.dt_s
+        # the work array of the compiled per-sample steps (dlc.laws.mpc_kernel), its rows as views;
+        # the constants are packed at reset (_bind_kernel_constants)
+        nx = self.nx
+        W = _mk.work_rows(nx, self.ng)
+        self._W = W
+        self._y = W[_mk.W_Y, :nx + self.ng]
+        self._w_known, self._d_hat = W[_mk.W_KNOWN, :nx], W[_mk.W_DHAT, :nx]
+        self._rhs = W[_mk.W_RHS, :nx + 3]
+        self._xr, self._ur = W[_mk.W_XR, :nx], W[_mk.W_UR, :2]
+        self._P = None
 
     def set_stick_mode(self, mode: str) -> None:
         """Switch the stick mode in flight ("delta" | "setpoint"); set-point →
@@ -674,23 +674,20 @@ class MPCLaw:
         self._engaged = True
 
     def _bind_kernel_constants(self) -> None:
-        """The engagement's constants of :func:`dlc.laws.mpc_kernel.measure_target` (from the design,
-        the config and the amplitude limits, which are constant while engaged)."""
+        """The engagement's constants of :mod:`dlc.laws.mpc_kernel` (from the design, the config,
+        u₀ and the amplitude limits, which are constant while engaged) as one flat array."""
         cfg, d = self.config, self.design
-        k = self._k
-        k[0] = 1.0 if cfg.gust_model else 0.0
-        k[1] = 1.0 if cfg.gust_model and cfg.gust_rate_model else 0.0
-        k[2] = 1.0 if cfg.speed_model and d.E_speed is not None else 0.0
-        k[3] = 1.0 if self.reserve.config.enabled else 0.0
-        if k[3]:
-            k[4], k[5] = self.reserve.soft_limits(self._lo_dev, self._hi_dev)
-        k[6] = 1.0 if self.ng else 0.0
-        # C-contiguous float64 (the kernels' BLAS products are NumPy's then; no copy when they are)
-        self._mats = tuple(np.ascontiguousarray(a, dtype=np.float64) for a in (d.M_kf, d.Ce, d.T_target, d.Ae, d.Be))
+        use_gust = bool(cfg.gust_model)
+        use_rate = bool(cfg.gust_model and cfg.gust_rate_model)
+        use_speed = bool(cfg.speed_model and d.E_speed is not None)
+        reserve_on = bool(self.reserve.config.enabled)
+        c_lo, c_hi = self.reserve.soft_limits(self._lo_dev, self._hi_dev) if reserve_on else (0.0, 0.0)
         z = np.zeros(self.nx)
-        self._E_gust = d.E_gust if k[0] else z
-        self._E_gust_rate = d.E_gust_rate if k[1] else z
-        self._E_speed = d.E_speed if k[2] else z
+        self._P = _mk.pack_constants(d.M_kf, d.Ce, d.T_target, d.Ae, d.Be, d.E_gust if use_gust else z,
+                                     d.E_gust_rate if use_rate else z, d.E_speed if use_speed else z,
+                                     self._lo_dev, self._hi_dev, self.u0, cfg.limits.rate_radps * self.dt_s,
+                                     (float(use_gust), float(use_rate), float(use_speed), float(reserve_on),
+                                      c_lo, c_hi, float(self.ng)))
 
     def _limits_dev(self):
         cfg = self.config
@@ -707,8 +704,8 @@ class MPCLaw:
             if self.nz_wind is not None and not self.front.vane_failed:  # hook: + the n_z path's high-pass
                 a_w_s = self.nz_wind.update(a_w_s, meas.nz_g, meas.q_radps, meas.canard_rad, meas.elevator_rad,
                                             meas.speed_mps, a_gnd_s)
-        vals = (meas.alpha_rad, meas.q_radps, theta) + ((gamma,) if self.ng else ())
-        if not all(math.isfinite(v) for v in vals):
+        if not (_isfinite(meas.alpha_rad) and _isfinite(meas.q_radps) and _isfinite(theta)
+                and (not self.ng or _isfinite(gamma))):
             self.invalid_count += 1
             return self._commands()
         d = self.design
@@ -736,39 +733,28 @@ class MPCLaw:
             else:
                 alpha = meas.alpha_rad - self.alpha_wind_rad
         y0 = alpha - a_trim - self.alpha_bias_rad
+        y1 = meas.q_radps
         y2 = theta - self.theta0_rad
-        y = self._y
+        y3 = y4 = y5 = 0.0
         if self.nx == 5:
             u0 = self.u0
             y3, y4 = meas.canard_rad - u0[0], meas.elevator_rad - u0[1]
             if self.ng:
                 y5 = gamma - self.gamma0_rad  # measured Δγ (relative to the ground)
-                if not (_isfinite(y0) and _isfinite(meas.q_radps) and _isfinite(y2) and _isfinite(y3)
-                        and _isfinite(y4) and _isfinite(y5)):
-                    self.invalid_count += 1
-                    return self._commands()
-                y[5] = y5
-            elif not (_isfinite(y0) and _isfinite(meas.q_radps) and _isfinite(y2) and _isfinite(y3)
-                      and _isfinite(y4)):
-                self.invalid_count += 1
-                return self._commands()
-            y[3] = y3
-            y[4] = y4
+                ok = (_isfinite(y0) and _isfinite(y1) and _isfinite(y2) and _isfinite(y3) and _isfinite(y4)
+                      and _isfinite(y5))
+            else:
+                ok = _isfinite(y0) and _isfinite(y1) and _isfinite(y2) and _isfinite(y3) and _isfinite(y4)
+        elif self.ng:
+            y3 = gamma - self.gamma0_rad
+            ok = _isfinite(y0) and _isfinite(y1) and _isfinite(y2) and _isfinite(y3)
         else:
-            if self.ng:
-                y3 = gamma - self.gamma0_rad
-                if not (_isfinite(y0) and _isfinite(meas.q_radps) and _isfinite(y2) and _isfinite(y3)):
-                    self.invalid_count += 1
-                    return self._commands()
-                y[3] = y3
-            elif not (_isfinite(y0) and _isfinite(meas.q_radps) and _isfinite(y2)):
-                self.invalid_count += 1
-                return self._commands()
-        y[0] = y0
-        y[1] = meas.q_radps
-        y[2] = y2
+            ok = _isfinite(y0) and _isfinite(y1) and _isfinite(y2)
+        if not ok:
+            self.invalid_count += 1
+            return self._commands()
         nx = self.nx
-        self.x_meas = y[:nx]
+        self.x_meas = self._y[:nx]
         # the reference Δγ of the target (3.18)/(4.11); with the γ measurement the model's
         # γ = θ − α is aimed at γ_r − d̂_γ (in the kernel), so that the measured γ reaches γ_r
         r_gamma = self.gamma_ref_rad - self.gamma0_rad
@@ -793,26 +779,23 @@ class MPCLaw:
         # disturbances w_known held over the horizon (E_gust (α_w + lead), E_gust_rate q_g,
         # E_speed ΔV), d̂ + w_known, the least-squares target (3.18)/(4.11) and its clip into
         # the amplitude limits: one compiled call (dlc.laws.mpc_kernel), in place
-        lo, hi = self._lo_dev, self._hi_dev  # self._limits_dev(), made at reset
         xe = self.xe
-        w_known, d_hat, xr, ur = self._w_known, self._d_hat, self._xr, self._ur
-        M_kf, Ce, T_target, Ae, Be = self._mats
-        code = _measure_target(y, r_gamma, self.alpha_wind_rad + cfg.gust_lead_s * self.gust_lead_rate_radps,
-                               self.gust_rate_radps, self.dspeed_mps, xe, M_kf, Ce, T_target, self._E_gust,
-                               self._E_gust_rate, self._E_speed, lo, hi, self._k, self._ws, self._r_ce, self._r_m,
-                               w_known, d_hat, self._rhs, self._t, xr, ur)
+        code = _mk_measure_target(y0, y1, y2, y3, y4, y5, r_gamma,
+                                  self.alpha_wind_rad + cfg.gust_lead_s * self.gust_lead_rate_radps,
+                                  self.gust_rate_radps, self.dspeed_mps, self._P, xe, self._W)
+        xr, ur = self._xr, self._ur
         if code & _NOT_FINITE_ESTIMATE:
             self.invalid_count += 1
         if code & _RESERVE:
             # the target's canard kept inside its reserve (pitch balance first, the reference
             # gives way; dlc.laws.mpc_reserve), then clipped into the amplitude limits
-            xr, ur = self.reserve.apply(xr, ur, self._rhs, lo, hi)
+            xr, ur = self.reserve.apply(xr, ur, self._rhs, self._lo_dev, self._hi_dev)
         else:
             self.reserve.active = False
         self.xr, self.ur = xr, ur
         u_prev = self.u_dev
         t0 = time.perf_counter()
-        st = self.solver.solve(xe[:nx], u_prev, d_hat, xr, ur, shift=True)
+        st = self.solver.solve(xe[:nx], u_prev, self._d_hat, xr, ur, shift=True)
         self.solve_us = (time.perf_counter() - t0) * 1e6
         info = self.solver.last
         self.status = STATUS_NAMES[st]
@@ -841,8 +824,7 @@ class MPCLaw:
             self._lq_engaged = False
         # the applied command always meets the rate (vs last applied) and position limits; the
         # Kalman time update with the applied command (4.18) and the measured gust: one compiled call
-        c, e = _apply_time_update(u_new, u_prev, self._du, lo, hi, Ae, Be, w_known, xe, self._a1, self._a2, u_prev,
-                                  self.u0)
+        c, e = _mk_apply_time_update(u_new, u_prev, self._P, xe, self._W)
         return _commands(c, e, None, None, None)
 
     def _fallback(self, meas, pilot) -> np.ndarray:
