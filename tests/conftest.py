@@ -31,8 +31,8 @@ _numba_cache_dir()
 
 
 def _warm_fast_mpc() -> None:
-    """One solve per kernel size the tests use (nx = 3 and 5 states, m = 2 inputs), one
-    sensor-suite step."""
+    """One solve per kernel size the tests use (nx = 3 and 5 states, m = 2 inputs), one call of
+    each MPC law step, one sensor-suite step."""
     import numpy as np
 
     from dlc.laws.fastmpc.problem import build_problem
@@ -47,6 +47,18 @@ def _warm_fast_mpc() -> None:
         pb = build_problem(A, B, np.eye(2), np.eye(2), 5, 1 / 30, np.full(2, -0.5), np.full(2, 0.5),
                            np.full(2, 1.0), M=M)
         FastMPCSolver(pb).solve(np.zeros(nx), np.zeros(2), np.zeros(nx), np.zeros(nx), np.zeros(2), shift=True)
+    # the MPC law's per-sample steps (dlc/laws/mpc_kernel.py; one signature for every size)
+    from dlc.laws import mpc_kernel as mk
+
+    nx, ng = 3, 1
+    ne, ny = 2 * nx + ng, nx + ng
+    P = mk.pack_constants(np.zeros((ne, ny)), np.zeros((ny, ne)), np.zeros((nx + 2, nx + 3)), np.eye(ne),
+                          np.zeros((ne, 2)), np.zeros(nx), np.zeros(nx), np.zeros(nx), -np.ones(2), np.ones(2),
+                          np.zeros(2), 0.01, (1.0, 1.0, 1.0, 1.0, -0.5, 0.5, float(ng)))
+    W, xe = mk.work_rows(nx, ng), np.zeros(ne)
+    mk.measure_target(0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, P, xe, W)
+    mk.apply_time_update(np.zeros(2), np.zeros(2), P, xe, W)
+    mk.all_finite(np.zeros((5, 2)))
     # the sensor suite's compiled step (dlc/sensors/kernel.py)
     from dlc.sensors import Sensors, sensor_config
     from dlc.sensors.bench import _truths

@@ -30,6 +30,10 @@ from dlc.laws.fastmpc.solver import STATUS_MAX_ITER, STATUS_NAMES
 from dlc.laws.mpc import MPCConfig, MPCLaw, _clip, _isfinite, design_mpc
 from lq_scalar_test import _FIELDS, _samples
 
+# the reference's NumPy products overflow on the injected infinite estimate (as on main)
+pytestmark = pytest.mark.filterwarnings("ignore:overflow encountered:RuntimeWarning",
+                                        "ignore:invalid value encountered:RuntimeWarning")
+
 #: the fallback tolerance when the two BLAS builds round differently (relative beyond 1)
 TOL = 1e-12
 
