@@ -462,3 +462,96 @@ def test_radar_channel_gains_are_the_kalman_gains_of_the_documented_model():
     P = solve_discrete_are(A.T, C.T, Q, R)
     ref = P @ C.T @ np.linalg.inv(C @ P @ C.T + R)
     assert np.allclose(np.array(M), ref, rtol=1e-5, atol=1e-10)
+
+
+# -- the written-out radar/baro-inertial update (issue 10) against the list form -----------------
+import dlc.laws.estimation as _est  # noqa: E402
+
+
+class _ListFormRadarBaroInertial(_est.RadarBaroInertialFilter):
+    """RadarBaroInertialFilter with its update of main fab86fa (the states as a list, the correction
+    as a comprehension over the gain rows), verbatim: the reference of the written-out update."""
+
+    def update(self, a_up_mps2: float, vs_mps: float, h_baro_m: float, h_radar_m: float = math.nan,
+               ground_speed_mps: float = math.nan) -> float:
+        """One law step; returns ḣ̂ [m/s]."""
+        x = self.x
+        if x[1] != x[1] or x[0] != x[0]:  # not started: start on the first finite pair
+            if math.isfinite(vs_mps) and math.isfinite(h_baro_m):
+                self.reset(vs_mps, h_baro_m)
+            return self.x[1]
+        if math.isfinite(a_up_mps2):
+            u = a_up_mps2
+        else:  # predict without acceleration: ḣ̂ held (as BaroInertialFilter)
+            u = x[2] + x[7]
+            self.invalid_count += 1
+        h, v, b, d, hl, o, rl, beta = x
+        dt = self.dt_s
+        acc = u - b - beta
+        h = h + dt * v + 0.5 * dt * dt * acc
+        x = [h, v + dt * acc, self._phi_b * b, self._phi_d * d, hl + self._a * (h - hl), o,
+             rl + self._a_r * (h - o - rl), self._phi_beta * beta]
+        ok_v, ok_h = math.isfinite(vs_mps), math.isfinite(h_baro_m)
+        ok_r = math.isfinite(h_radar_m) and h_radar_m <= self.radar_max_height_m
+        if not ok_v:
+            self.invalid_count += 1
+        if not ok_h:
+            self.invalid_count += 1
+        if ok_r:
+            if not self._radar_started or self._radar_gap_s > self.RADAR_RESTART_S:
+                x[5], x[6] = x[0] - h_radar_m, h_radar_m  # the offset from this sample (the radar's lag settled)
+                self._radar_started = True
+            self._radar_gap_s = 0.0
+            self.radar_updates += 1
+        else:
+            self._radar_gap_s += self.dt_s
+        rows = _est._ROWS[ok_v + 2 * ok_h + 4 * ok_r]
+        if rows:
+            e0 = vs_mps - x[1] - x[3] if ok_v else 0.0
+            e1 = h_baro_m - x[4] if ok_h else 0.0
+            e2 = h_radar_m - x[6] if ok_r else 0.0
+            M = self.gain(rows, x[6] if ok_r else 0.0, ground_speed_mps)
+            x = [xi + m0 * e0 + m1 * e1 + m2 * e2 for xi, (m0, m1, m2) in zip(x, M)]
+        self.x = x
+        self.n_updates += 1
+        return x[1]
+
+
+
+def test_written_out_radar_update_equals_the_list_form_bit_for_bit():
+    """8000 steps of a descent through the radar's valid height with noise, NaN n_z / INS ḣ / baro /
+    radar samples, radar gaps longer than the restart time, a radar above its valid height and
+    speed changes across the schedule's steps: the written-out update gives the same floats
+    (same operations in the same order) and the same counters and gains as the list form."""
+    rng = np.random.default_rng(7)
+    n = 8000
+    t, acc, v, h = _vertical_truth(n, seed=4)
+    h = h - 480.0 * t / t[-1] * 1.02 + 1000.0  # from 1500 m down through the radar's valid height
+    fast = _est.RadarBaroInertialFilter(*VERT.values(), **RADAR)
+    ref = _ListFormRadarBaroInertial(*VERT.values(), **RADAR)
+    for f in (fast, ref):
+        f.reset(v[0], h[0])
+    for k in range(n):
+        a = acc[k] + rng.normal(0.0, 0.05)
+        vs = v[k] + rng.normal(0.0, 0.02)
+        hb = h[k] + rng.normal(0.0, 0.5)
+        hr = h[k] - 20.0 + rng.normal(0.0, 0.3)
+        gs = 60.0 + 40.0 * math.sin(k / 900.0)
+        if k % 53 == 7:
+            a = math.nan
+        if k % 71 == 11:
+            vs = math.nan
+        if k % 89 == 5:
+            hb = math.nan
+        if k % 37 == 3 or 3000 <= k < 3800:  # radar NaN, and a gap (6.7 s) longer than RADAR_RESTART_S
+            hr = math.nan
+        if k < 1500:  # above the radar's valid height
+            hr = RADAR["radar_max_height_m"] + 100.0
+        if k % 601 == 17:
+            gs = math.nan
+        x_a, x_b = fast.update(a, vs, hb, hr, gs), ref.update(a, vs, hb, hr, gs)
+        assert x_a == x_b and fast.x == ref.x, (k, fast.x, ref.x)
+        assert (fast.invalid_count, fast.radar_updates, fast.n_updates, fast._radar_gap_s, fast._radar_started) == \
+            (ref.invalid_count, ref.radar_updates, ref.n_updates, ref._radar_gap_s, ref._radar_started), k
+    assert fast._gains.keys() == ref._gains.keys() and len(fast._gains) > 20
+    assert 1000 < fast.radar_updates < n - 2000 and fast.invalid_count > 200

@@ -632,6 +632,7 @@ class BaroInertialFilter(_VerticalChannel):
 
 #: radar heights at which the vertical channel's gains are designed [m]: h_k = 2 (2^k − 1), k = 0 … 11
 RADAR_HEIGHT_GRID_M = tuple(2.0 * (2.0 ** k - 1.0) for k in range(12))
+_N_RADAR_GRID = len(RADAR_HEIGHT_GRID_M)
 #: ground speeds at which the terrain walk's variance is designed [m/s] (steps of 10 m/s)
 TERRAIN_SPEED_STEP_MPS = 10.0
 
@@ -797,22 +798,27 @@ class RadarBaroInertialFilter(_VerticalChannel):
     def update(self, a_up_mps2: float, vs_mps: float, h_baro_m: float, h_radar_m: float = math.nan,
                ground_speed_mps: float = math.nan) -> float:
         """One law step; returns ḣ̂ [m/s]."""
-        x = self.x
-        if x[1] != x[1] or x[0] != x[0]:  # not started: start on the first finite pair
+        # written out on the eight states (issue 10): the same operations in the same order as the
+        # list form x⁺ = [x_i + m_i0 e0 + m_i1 e1 + m_i2 e2] (tests/estimation_test.py keeps it)
+        h, v, b, d, hl, o, rl, beta = self.x
+        if v != v or h != h:  # not started: start on the first finite pair
             if math.isfinite(vs_mps) and math.isfinite(h_baro_m):
                 self.reset(vs_mps, h_baro_m)
             return self.x[1]
         if math.isfinite(a_up_mps2):
             u = a_up_mps2
         else:  # predict without acceleration: ḣ̂ held (as BaroInertialFilter)
-            u = x[2] + x[7]
+            u = b + beta
             self.invalid_count += 1
-        h, v, b, d, hl, o, rl, beta = x
         dt = self.dt_s
         acc = u - b - beta
         h = h + dt * v + 0.5 * dt * dt * acc
-        x = [h, v + dt * acc, self._phi_b * b, self._phi_d * d, hl + self._a * (h - hl), o,
-             rl + self._a_r * (h - o - rl), self._phi_beta * beta]
+        v = v + dt * acc
+        b = self._phi_b * b
+        d = self._phi_d * d
+        hl = hl + self._a * (h - hl)
+        rl = rl + self._a_r * (h - o - rl)
+        beta = self._phi_beta * beta
         ok_v, ok_h = math.isfinite(vs_mps), math.isfinite(h_baro_m)
         ok_r = math.isfinite(h_radar_m) and h_radar_m <= self.radar_max_height_m
         if not ok_v:
@@ -821,7 +827,7 @@ class RadarBaroInertialFilter(_VerticalChannel):
             self.invalid_count += 1
         if ok_r:
             if not self._radar_started or self._radar_gap_s > self.RADAR_RESTART_S:
-                x[5], x[6] = x[0] - h_radar_m, h_radar_m  # the offset from this sample (the radar's lag settled)
+                o, rl = h - h_radar_m, h_radar_m  # the offset from this sample (the radar's lag settled)
                 self._radar_started = True
             self._radar_gap_s = 0.0
             self.radar_updates += 1
@@ -829,14 +835,30 @@ class RadarBaroInertialFilter(_VerticalChannel):
             self._radar_gap_s += self.dt_s
         rows = _ROWS[ok_v + 2 * ok_h + 4 * ok_r]
         if rows:
-            e0 = vs_mps - x[1] - x[3] if ok_v else 0.0
-            e1 = h_baro_m - x[4] if ok_h else 0.0
-            e2 = h_radar_m - x[6] if ok_r else 0.0
-            M = self.gain(rows, x[6] if ok_r else 0.0, ground_speed_mps)
-            x = [xi + m0 * e0 + m1 * e1 + m2 * e2 for xi, (m0, m1, m2) in zip(x, M)]
-        self.x = x
+            e0 = vs_mps - v - d if ok_v else 0.0
+            e1 = h_baro_m - hl if ok_h else 0.0
+            e2 = h_radar_m - rl if ok_r else 0.0
+            if ok_r:  # the schedule of gain(): nearest grid height, ground speed in steps
+                k = min(_N_RADAR_GRID - 1, max(0, round(math.log2(1.0 + max(rl, 0.0) / 2.0))))
+                vg = max(1.0, round(ground_speed_mps / TERRAIN_SPEED_STEP_MPS)) * TERRAIN_SPEED_STEP_MPS \
+                    if math.isfinite(ground_speed_mps) else 80.0
+            else:
+                k, vg = 0, 80.0
+            M = self._gains.get((rows, k, vg))
+            if M is None:
+                M = self.gain(rows, rl if ok_r else 0.0, ground_speed_mps)
+            g0, g1, g2, g3, g4, g5, g6, g7 = M
+            h = h + g0[0] * e0 + g0[1] * e1 + g0[2] * e2
+            v = v + g1[0] * e0 + g1[1] * e1 + g1[2] * e2
+            b = b + g2[0] * e0 + g2[1] * e1 + g2[2] * e2
+            d = d + g3[0] * e0 + g3[1] * e1 + g3[2] * e2
+            hl = hl + g4[0] * e0 + g4[1] * e1 + g4[2] * e2
+            o = o + g5[0] * e0 + g5[1] * e1 + g5[2] * e2
+            rl = rl + g6[0] * e0 + g6[1] * e1 + g6[2] * e2
+            beta = beta + g7[0] * e0 + g7[1] * e1 + g7[2] * e2
+        self.x = [h, v, b, d, hl, o, rl, beta]
         self.n_updates += 1
-        return x[1]
+        return v
 
 
 def ground_alpha_from(theta_rad: float, phi_rad: float, psi_rad: float, track_rad: float,

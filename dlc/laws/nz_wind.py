@@ -102,11 +102,12 @@ class NzWindAlpha:
                elevator_rad: float, speed_mps: float, alpha_ground_rad: float) -> float:
         """One step: the vane's low-passed wind α plus the n_z path's high-pass [rad]. A
         non-finite input holds the last high-frequency part."""
-        vals = (nz_g, q_radps, canard_rad, elevator_rad, speed_mps, alpha_ground_rad)
-        if not all(math.isfinite(v) for v in vals) or speed_mps <= 1.0:
+        fin = math.isfinite
+        if not (fin(nz_g) and fin(q_radps) and fin(canard_rad) and fin(elevator_rad) and fin(speed_mps)
+                and fin(alpha_ground_rad)) or speed_mps <= 1.0:
             return alpha_wind_lp_rad + self.alpha_wind_hf_rad
         if self._ref is None:
-            self._ref = vals
+            self._ref = (nz_g, q_radps, canard_rad, elevator_rad, speed_mps, alpha_ground_rad)
         n0, _q0, c0, e0, v0, g0 = self._ref
         a = self._a_s  # the surfaces through the accelerometer's lag
         self._dc = a * self._dc + (1.0 - a) * (canard_rad - c0)
