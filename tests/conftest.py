@@ -53,7 +53,8 @@ def _warm_fast_mpc() -> None:
     nx, ng = 3, 1
     ne, ny = 2 * nx + ng, nx + ng
     P = mk.pack_constants(np.zeros((ne, ny)), np.zeros((ny, ne)), np.zeros((nx + 2, nx + 3)), np.eye(ne),
-                          np.zeros((ne, 2)), np.zeros(nx), np.zeros(nx), np.zeros(nx), -np.ones(2), np.ones(2),
+                          np.zeros((ne, 2)), np.zeros((nx + 1, nx + 3)), np.zeros(nx + 3), np.zeros(nx), np.zeros(nx),
+                          np.zeros(nx), -np.ones(2), np.ones(2),
                           np.zeros(2), 0.01, (1.0, 1.0, 1.0, 1.0, -0.5, 0.5, float(ng)))
     W, xe = mk.work_rows(nx, ng), np.zeros(ne)
     mk.measure_target(0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, P, xe, W)

@@ -683,7 +683,9 @@ class MPCLaw:
         reserve_on = bool(self.reserve.config.enabled)
         c_lo, c_hi = self.reserve.soft_limits(self._lo_dev, self._hi_dev) if reserve_on else (0.0, 0.0)
         z = np.zeros(self.nx)
-        self._P = _mk.pack_constants(d.M_kf, d.Ce, d.T_target, d.Ae, d.Be, d.E_gust if use_gust else z,
+        res = self.reserve
+        self._P = _mk.pack_constants(d.M_kf, d.Ce, d.T_target, d.Ae, d.Be, res._T_c, res._col_c,
+                                     d.E_gust if use_gust else z,
                                      d.E_gust_rate if use_rate else z, d.E_speed if use_speed else z,
                                      self._lo_dev, self._hi_dev, self.u0, cfg.limits.rate_radps * self.dt_s,
                                      (float(use_gust), float(use_rate), float(use_speed), float(reserve_on),
@@ -777,8 +779,8 @@ class MPCLaw:
         self._alpha_wind_prev_rad = self.alpha_wind_rad
         # Kalman measurement update of the prediction made last sample (4.18), the measured
         # disturbances w_known held over the horizon (E_gust (α_w + lead), E_gust_rate q_g,
-        # E_speed ΔV), d̂ + w_known, the least-squares target (3.18)/(4.11) and its clip into
-        # the amplitude limits: one compiled call (dlc.laws.mpc_kernel), in place
+        # E_speed ΔV), d̂ + w_known, the least-squares target (3.18)/(4.11), its canard reserve
+        # and its clip into the amplitude limits: one compiled call (dlc.laws.mpc_kernel), in place
         xe = self.xe
         code = _mk_measure_target(y0, y1, y2, y3, y4, y5, r_gamma,
                                   self.alpha_wind_rad + cfg.gust_lead_s * self.gust_lead_rate_radps,
@@ -786,12 +788,9 @@ class MPCLaw:
         xr, ur = self._xr, self._ur
         if code & _NOT_FINITE_ESTIMATE:
             self.invalid_count += 1
-        if code & _RESERVE:
-            # the target's canard kept inside its reserve (pitch balance first, the reference
-            # gives way; dlc.laws.mpc_reserve), then clipped into the amplitude limits
-            xr, ur = self.reserve.apply(xr, ur, self._rhs, self._lo_dev, self._hi_dev)
-        else:
-            self.reserve.active = False
+        # the target's canard kept inside its reserve (pitch balance first, the reference gives way;
+        # TargetReserve.apply, in the kernel), then clipped into the amplitude limits
+        self.reserve.active = bool(code & _RESERVE)
         self.xr, self.ur = xr, ur
         u_prev = self.u_dev
         t0 = time.perf_counter()

@@ -2,8 +2,8 @@
 
 :class:`dlc.laws.mpc.MPCLaw.update` calls :func:`measure_target` before ``solver.solve``
 (the Kalman measurement update (4.18), the measured disturbances held over the horizon,
-the least-squares target (3.18)/(4.11) and the clip of its input into the amplitude
-limits) and :func:`apply_time_update` after it (the rate and position clips of the applied
+the least-squares target (3.18)/(4.11), its canard reserve (:class:`dlc.laws.mpc_reserve.TargetReserve`)
+and the clip of its input into the amplitude limits) and :func:`apply_time_update` after it (the rate and position clips of the applied
 command and the Kalman time update (4.18) with the measured disturbances). Both write
 into arrays the law allocates once per engage (:func:`pack_constants`, :func:`work_rows`): one
 flat array of the engagement's constants and one 2-d work array, so that a call passes three
@@ -27,7 +27,7 @@ from numba import njit
 #: :func:`measure_target` return flags
 MEASURED = 0  #: the estimate updated, the target clipped into the limits
 NOT_FINITE_ESTIMATE = 1  #: the updated estimate was not finite: restarted at the measurement (counted)
-RESERVE = 2  #: (added) the target's canard is outside its reserve: xr, ur unclipped, the caller applies the reserve
+RESERVE = 2  #: (added) the target's canard was fixed at a soft limit of its reserve (TargetReserve.active)
 
 #: rows of the work array (:func:`work_rows`)
 W_INNOV, W_CE, W_RES, W_KNOWN, W_DHAT, W_RHS, W_T, W_XR, W_UR, W_A1, W_A2, W_Y = range(12)
@@ -35,12 +35,14 @@ W_INNOV, W_CE, W_RES, W_KNOWN, W_DHAT, W_RHS, W_T, W_XR, W_UR, W_A1, W_A2, W_Y =
 N_FLAGS = 7
 
 
-def pack_constants(M_kf, Ce, T_target, Ae, Be, E_gust, E_gust_rate, E_speed, lo, hi, u0, du, flags) -> np.ndarray:
+def pack_constants(M_kf, Ce, T_target, Ae, Be, T_c, col_c, E_gust, E_gust_rate, E_speed, lo, hi, u0, du,
+                   flags) -> np.ndarray:
     """The flat float64 array of an engagement's constants, in the order the kernels read them:
-    M_kf, Ce, T_target, Ae, Be (row-major), E_gust, E_gust_rate, E_speed, lo, hi, u0, du and the
-    :data:`N_FLAGS` flags (use_gust, use_rate, use_speed, reserve_on, c_lo, c_hi, ng)."""
+    M_kf, Ce, T_target, Ae, Be, the reserve's T_c and col_c (:class:`dlc.laws.mpc_reserve.TargetReserve`)
+    (row-major), E_gust, E_gust_rate, E_speed, lo, hi, u0, du and the :data:`N_FLAGS` flags
+    (use_gust, use_rate, use_speed, reserve_on, c_lo, c_hi, ng)."""
     parts = [np.ascontiguousarray(a, dtype=np.float64).ravel() for a in
-             (M_kf, Ce, T_target, Ae, Be, E_gust, E_gust_rate, E_speed, lo, hi, u0)]
+             (M_kf, Ce, T_target, Ae, Be, T_c, col_c, E_gust, E_gust_rate, E_speed, lo, hi, u0)]
     return np.concatenate(parts + [np.array([du], dtype=np.float64), np.asarray(flags, dtype=np.float64)])
 
 
@@ -72,7 +74,11 @@ def _views(P, ne):
     o += ne * ne
     Be = P[o:o + ne * 2].reshape((ne, 2))
     o += ne * 2
-    return nx, ny, o, M_kf, Ce, T, Ae, Be
+    T_c = P[o:o + (nx + 1) * (nx + 3)].reshape((nx + 1, nx + 3))
+    o += (nx + 1) * (nx + 3)
+    col_c = P[o:o + nx + 3]
+    o += nx + 3
+    return nx, ny, o, M_kf, Ce, T, Ae, Be, T_c, col_c
 
 
 @njit(cache=True)
@@ -94,11 +100,11 @@ def measure_target(y0, y1, y2, y3, y4, y5, r_gamma, s_gust, s_rate, s_speed, P, 
     Returns
     -------
     flags : MEASURED (0), plus NOT_FINITE_ESTIMATE (1: the estimate restarted at [y_x; 0], the caller
-        counts it), plus RESERVE (2: xr, ur unclipped, the caller applies
-        :class:`dlc.laws.mpc_reserve.TargetReserve`)
+        counts it), plus RESERVE (2: the target's canard fixed at a soft limit of its reserve, as
+        :meth:`dlc.laws.mpc_reserve.TargetReserve.apply` does; then the clip)
     """
     ne = xe.shape[0]
-    nx, ny, o, M_kf, Ce, T_target, _Ae, _Be = _views(P, ne)
+    nx, ny, o, M_kf, Ce, T_target, _Ae, _Be, T_c, col_c = _views(P, ne)
     E_gust = P[o:o + nx]
     E_rate = P[o + nx:o + 2 * nx]
     E_speed = P[o + 2 * nx:o + 3 * nx]
@@ -167,10 +173,26 @@ def measure_target(y0, y1, y2, y3, y4, y5, r_gamma, s_gust, s_rate, s_speed, P, 
         xr[i] = t[i]
     ur[0] = t[nx]
     ur[1] = t[nx + 1]
-    if k[3] != 0.0:
+    if k[3] != 0.0:  # TargetReserve.apply: the canard kept inside its reserve (pitch balance first)
         c = t[nx]
-        if c > k[5] or c < k[4]:
-            return code + RESERVE
+        c_lo, c_hi = k[4], k[5]
+        if c > c_hi or c < c_lo:
+            uc = c_hi if c > c_hi else c_lo
+            r2 = W[W_A1][:nx + 3]
+            for i in range(nx + 3):
+                r2[i] = rhs[i] - col_c[i] * uc
+            tc = W[W_A2][:nx + 1]
+            np.dot(T_c, r2, tc)  # [x_r; u_e] = T_c (rhs − col_c · u_c)
+            ok = True
+            for i in range(nx + 1):
+                if not math.isfinite(tc[i]):
+                    ok = False
+            if ok:
+                for i in range(nx):
+                    xr[i] = tc[i]
+                ur[0] = uc
+                ur[1] = tc[nx]
+                code += RESERVE
     ur[0] = _clip1(ur[0], lo0, hi0)
     ur[1] = _clip1(ur[1], lo1, hi1)
     return code
@@ -192,7 +214,7 @@ def apply_time_update(u_new, u_prev, P, xe, W):
     ``u_prev`` (2,) (in place), then ``xe = Ae @ xe + Be @ u; xe[:nx] += W[W_KNOWN, :nx]`` (in
     place). Returns the absolute commands ``(u0[0] + u[0], u0[1] + u[1])`` [rad]."""
     ne = xe.shape[0]
-    nx, _ny, o, _M, _C, _T, Ae, Be = _views(P, ne)
+    nx, _ny, o, _M, _C, _T, Ae, Be, _Tc, _cc = _views(P, ne)
     o += 3 * nx
     lo0, lo1, hi0, hi1, c0, e0, du = P[o], P[o + 1], P[o + 2], P[o + 3], P[o + 4], P[o + 5], P[o + 6]
     c = _clip1(u_new[0], u_prev[0] - du, u_prev[0] + du)
