@@ -81,6 +81,12 @@ from dlc.laws.base import slots_constructor
 from dlc.laws.fastmpc.problem import M_THETA_GAMMA, build_problem
 from dlc.laws.fastmpc.solver import STATUS_MAX_ITER, STATUS_NAMES, FastMPCSolver
 from dlc.laws.dlc_front import DLCFrontEnd, check_sensor_config, is_sensed
+from dlc.laws import mpc_kernel as _mk
+from dlc.laws.mpc_kernel import NOT_FINITE_ESTIMATE as _NOT_FINITE_ESTIMATE
+from dlc.laws.mpc_kernel import RESERVE as _RESERVE
+from dlc.laws.mpc_kernel import all_finite as _all_finite
+from dlc.laws.mpc_kernel import apply_time_update as _mk_apply_time_update
+from dlc.laws.mpc_kernel import measure_target as _mk_measure_target
 from dlc.laws.mpc_reserve import TargetReserve, target_system
 from dlc.laws.reserve import CanardReserveConfig
 from dlc.laws.estimation import Lowpass2
@@ -596,6 +602,16 @@ class MPCLaw:
         self._alpha_wind_prev_rad = 0.0
         self.gust_lead_rate_radps = 0.0  # α̇_w low-passed at gust_lead_tau_s (gust_lead_s)
         self._speed_lp = Lowpass2(self.config.speed_cutoff_hz, self.dt_s)
+        # the work array of the compiled per-sample steps (dlc.laws.mpc_kernel), its rows as views;
+        # the constants are packed at reset (_bind_kernel_constants)
+        nx = self.nx
+        W = _mk.work_rows(nx, self.ng)
+        self._W = W
+        self._y = W[_mk.W_Y, :nx + self.ng]
+        self._w_known, self._d_hat = W[_mk.W_KNOWN, :nx], W[_mk.W_DHAT, :nx]
+        self._rhs = W[_mk.W_RHS, :nx + 3]
+        self._xr, self._ur = W[_mk.W_XR, :nx], W[_mk.W_UR, :2]
+        self._P = None
 
     def set_stick_mode(self, mode: str) -> None:
         """Switch the stick mode in flight ("delta" | "setpoint"); set-point →
@@ -653,8 +669,27 @@ class MPCLaw:
         # travel about the positions at engage (not the absolute travel)
         self._lo_dev, self._hi_dev = self._limits_dev()  # constant while engaged (u0 is)
         self.solver.set_amplitude_limits(*self._limits_dev())
+        self._bind_kernel_constants()
         self._lq_engaged = False
         self._engaged = True
+
+    def _bind_kernel_constants(self) -> None:
+        """The engagement's constants of :mod:`dlc.laws.mpc_kernel` (from the design, the config,
+        u₀ and the amplitude limits, which are constant while engaged) as one flat array."""
+        cfg, d = self.config, self.design
+        use_gust = bool(cfg.gust_model)
+        use_rate = bool(cfg.gust_model and cfg.gust_rate_model)
+        use_speed = bool(cfg.speed_model and d.E_speed is not None)
+        reserve_on = bool(self.reserve.config.enabled)
+        c_lo, c_hi = self.reserve.soft_limits(self._lo_dev, self._hi_dev) if reserve_on else (0.0, 0.0)
+        z = np.zeros(self.nx)
+        res = self.reserve
+        self._P = _mk.pack_constants(d.M_kf, d.Ce, d.T_target, d.Ae, d.Be, res._T_c, res._col_c,
+                                     d.E_gust if use_gust else z,
+                                     d.E_gust_rate if use_rate else z, d.E_speed if use_speed else z,
+                                     self._lo_dev, self._hi_dev, self.u0, cfg.limits.rate_radps * self.dt_s,
+                                     (float(use_gust), float(use_rate), float(use_speed), float(reserve_on),
+                                      c_lo, c_hi, float(self.ng)))
 
     def _limits_dev(self):
         cfg = self.config
@@ -671,8 +706,8 @@ class MPCLaw:
             if self.nz_wind is not None and not self.front.vane_failed:  # hook: + the n_z path's high-pass
                 a_w_s = self.nz_wind.update(a_w_s, meas.nz_g, meas.q_radps, meas.canard_rad, meas.elevator_rad,
                                             meas.speed_mps, a_gnd_s)
-        vals = (meas.alpha_rad, meas.q_radps, theta) + ((gamma,) if self.ng else ())
-        if not all(math.isfinite(v) for v in vals):
+        if not (_isfinite(meas.alpha_rad) and _isfinite(meas.q_radps) and _isfinite(theta)
+                and (not self.ng or _isfinite(gamma))):
             self.invalid_count += 1
             return self._commands()
         d = self.design
@@ -699,36 +734,36 @@ class MPCLaw:
                 self.alpha_wind_rad += lag * (a_w - self.alpha_wind_rad)
             else:
                 alpha = meas.alpha_rad - self.alpha_wind_rad
-        y = [alpha - a_trim - self.alpha_bias_rad, meas.q_radps, theta - self.theta0_rad]
+        y0 = alpha - a_trim - self.alpha_bias_rad
+        y1 = meas.q_radps
+        y2 = theta - self.theta0_rad
+        y3 = y4 = y5 = 0.0
         if self.nx == 5:
-            y += [meas.canard_rad - self.u0[0], meas.elevator_rad - self.u0[1]]
-        if self.ng:
-            y.append(gamma - self.gamma0_rad)  # measured Δγ (relative to the ground)
-        if not all(map(_isfinite, y)):
+            u0 = self.u0
+            y3, y4 = meas.canard_rad - u0[0], meas.elevator_rad - u0[1]
+            if self.ng:
+                y5 = gamma - self.gamma0_rad  # measured Δγ (relative to the ground)
+                ok = (_isfinite(y0) and _isfinite(y1) and _isfinite(y2) and _isfinite(y3) and _isfinite(y4)
+                      and _isfinite(y5))
+            else:
+                ok = _isfinite(y0) and _isfinite(y1) and _isfinite(y2) and _isfinite(y3) and _isfinite(y4)
+        elif self.ng:
+            y3 = gamma - self.gamma0_rad
+            ok = _isfinite(y0) and _isfinite(y1) and _isfinite(y2) and _isfinite(y3)
+        else:
+            ok = _isfinite(y0) and _isfinite(y1) and _isfinite(y2)
+        if not ok:
             self.invalid_count += 1
             return self._commands()
-        y = np.array(y)
         nx = self.nx
-        self.x_meas = y[:nx]
-        # Kalman: measurement update of the prediction made last sample (4.18)
-        xe = self.xe + d.M_kf @ (y - d.Ce @ self.xe)
-        if not np.isfinite(xe).all():
-            self.invalid_count += 1
-            xe = np.concatenate([y[:nx], np.zeros(nx + self.ng)])
-        self.xe = xe
-        x_hat = xe[:nx]
-        d_hat = xe[nx:2 * nx]
-        # target (3.18)/(4.11), least squares; with the γ measurement the model's
-        # γ = θ − α is aimed at γ_r − d̂_γ, so that the measured γ reaches γ_r
-        r_theta = 0.0
+        self.x_meas = self._y[:nx]
+        # the reference Δγ of the target (3.18)/(4.11); with the γ measurement the model's
+        # γ = θ − α is aimed at γ_r − d̂_γ (in the kernel), so that the measured γ reaches γ_r
         r_gamma = self.gamma_ref_rad - self.gamma0_rad
-        if self.ng:
-            r_gamma -= xe[2 * nx]
         if cfg.speed_model and d.E_speed is not None:
             v = meas.speed_mps - self.speed0_mps
             if math.isfinite(v):  # held otherwise
                 self.dspeed_mps = self._speed_lp.update(v)
-        w_known = np.zeros(nx)  # the measured disturbances, held over the horizon
         if self.sensed and self.front.vane_failed:
             # the wind α is no longer known (feed-forward off): no rate from its last step either
             self.gust_rate_radps = self.gust_lead_rate_radps = 0.0
@@ -742,24 +777,24 @@ class MPCLaw:
             a = self._a_gust_lead
             self.gust_lead_rate_radps = a * self.gust_lead_rate_radps + (1.0 - a) * rate
         self._alpha_wind_prev_rad = self.alpha_wind_rad
-        if cfg.gust_model:
-            w_known += d.E_gust * (self.alpha_wind_rad + cfg.gust_lead_s * self.gust_lead_rate_radps)
-            if cfg.gust_rate_model:
-                w_known += d.E_gust_rate * self.gust_rate_radps
-        if cfg.speed_model and d.E_speed is not None:
-            w_known += d.E_speed * self.dspeed_mps
-        d_hat = d_hat + w_known
-        rhs = np.concatenate([-d_hat, [r_theta - r_gamma, 0.0, r_theta]])
-        t = d.T_target @ rhs
-        xr, ur = t[:nx], t[nx:]
-        lo, hi = self._lo_dev, self._hi_dev  # self._limits_dev(), made at reset
-        # the target's canard kept inside its reserve (pitch balance first, the reference
-        # gives way; dlc.laws.mpc_reserve), then clipped into the amplitude limits
-        xr, ur = self.reserve.apply(xr, ur, rhs, lo, hi)
+        # Kalman measurement update of the prediction made last sample (4.18), the measured
+        # disturbances w_known held over the horizon (E_gust (α_w + lead), E_gust_rate q_g,
+        # E_speed ΔV), d̂ + w_known, the least-squares target (3.18)/(4.11), its canard reserve
+        # and its clip into the amplitude limits: one compiled call (dlc.laws.mpc_kernel), in place
+        xe = self.xe
+        code = _mk_measure_target(y0, y1, y2, y3, y4, y5, r_gamma,
+                                  self.alpha_wind_rad + cfg.gust_lead_s * self.gust_lead_rate_radps,
+                                  self.gust_rate_radps, self.dspeed_mps, self._P, xe, self._W)
+        xr, ur = self._xr, self._ur
+        if code & _NOT_FINITE_ESTIMATE:
+            self.invalid_count += 1
+        # the target's canard kept inside its reserve (pitch balance first, the reference gives way;
+        # TargetReserve.apply, in the kernel), then clipped into the amplitude limits
+        self.reserve.active = bool(code & _RESERVE)
         self.xr, self.ur = xr, ur
         u_prev = self.u_dev
         t0 = time.perf_counter()
-        st = self.solver.solve(x_hat, u_prev, d_hat, xr, ur, shift=True)
+        st = self.solver.solve(xe[:nx], u_prev, self._d_hat, xr, ur, shift=True)
         self.solve_us = (time.perf_counter() - t0) * 1e6
         info = self.solver.last
         self.status = STATUS_NAMES[st]
@@ -775,7 +810,7 @@ class MPCLaw:
         u_new = None
         if ok:
             plan = self.solver.plan_u()
-            if np.isfinite(plan).all():
+            if _all_finite(plan):
                 u_new = plan[0]
                 self._plan = plan
                 self._plan_next = 1
@@ -786,15 +821,10 @@ class MPCLaw:
             u_new = self._fallback(meas, pilot)
         else:
             self._lq_engaged = False
-        # the applied command always meets the rate (vs last applied) and position limits
-        du = self.config.limits.rate_radps * self.dt_s
-        u = _clip(u_new, u_prev - du, u_prev + du)  # np.clip's ufunc, without its Python wrapper
-        u = _clip(u, lo, hi)
-        self.u_dev = u
-        # Kalman time update with the applied command (4.18) (and the measured gust)
-        self.xe = d.Ae @ self.xe + d.Be @ u
-        self.xe[:nx] += w_known
-        return self._commands()
+        # the applied command always meets the rate (vs last applied) and position limits; the
+        # Kalman time update with the applied command (4.18) and the measured gust: one compiled call
+        c, e = _mk_apply_time_update(u_new, u_prev, self._P, xe, self._W)
+        return _commands(c, e, None, None, None)
 
     def _fallback(self, meas, pilot) -> np.ndarray:
         self.fallback_count += 1
@@ -846,8 +876,8 @@ class MPCLaw:
         return self._lq
 
     def _commands(self) -> Commands:
-        u = self.u0 + self.u_dev
-        return _commands(float(u[0]), float(u[1]), None, None, None)
+        u0, ud = self.u0, self.u_dev
+        return _commands(float(u0[0] + ud[0]), float(u0[1] + ud[1]), None, None, None)
 
     def telemetry(self) -> dict:
         """Flat dict for the record."""
