@@ -37,8 +37,9 @@ import numpy as np
 
 from dlc.laws.base import Commands, Measurement, PilotInput, SurfaceLimits, check_rate_hz, ground_alpha_rad
 from dlc.laws.base import plausible, slots_constructor
-from dlc.laws.dlc_front import ENGAGE_TAU_S, DLCFrontEnd, check_sensor_config, is_sensed
+from dlc.laws.dlc_front import ENGAGE_TAU_S, WIND_TAU_S, DLCFrontEnd, check_sensor_config, is_sensed
 from dlc.laws.monitor import ACTUATOR_TIME_CONSTANT_S
+from dlc.laws.nz_wind import NzWindAlpha, nz_alpha_coefficients
 from dlc.laws.reference_model import GammaReferenceModel, check_omega, feedforward_gains, theta_assist
 from dlc.laws.reserve import CanardReserve, CanardReserveConfig
 from dlc.laws.trim_alpha import DEFAULT_WINDOW, check_window
@@ -145,6 +146,15 @@ class LQConfig:
         addition): the direct lift of the demand beyond the reserve is lost while the reserve moves its
         pitching moment to the elevator, so integrating the γ and θ errors then only winds up and
         pitches the aircraft for the missing lift (the canard-limited aft step). False: integrate.
+    sensed_nz_wind : on sensed signals, add the high-frequency wind α the normal accelerometer sees
+        to the vane's in the gust feed-forward (complementary, crossover ``sensed_nz_wind_tau_s``:
+        :class:`dlc.laws.nz_wind.NzWindAlpha`, the MPC's ``nz_wind``; our addition, issue 14): a
+        gust's lift is in n_z at once, so the feed-forward cancels it before it moves the path.
+        Outside the feedback loop (margins unchanged). False: the vane − inertial wind α alone.
+    sensed_nz_wind_tau_s : with ``sensed_nz_wind``, the time constant of the vane's wind-α low-pass
+        [s], [0.02, 2] (the crossover to the accelerometer; without it the front end's
+        :data:`dlc.laws.dlc_front.WIND_TAU_S`)
+    sensed_nz_wind_lag_s : first-order smoothing of the accelerometer path [s], [0, 0.5] (0 = none)
     sensed_reference_omega_radps : ω [rad/s] of the flight-path reference model
         ω³/(s + ω)³ of the sensed law (:mod:`dlc.laws.reference_model`): the stick's
         Δγ goes through it, the model-inverse feedforward of its trajectory commands
@@ -190,6 +200,9 @@ class LQConfig:
     sensed_airspeed_gust_feedforward: float = 1.0
     sensed_airspeed_gust_tau_s: float = 0.1
     sensed_reserve_holds_integrators: bool = True
+    sensed_nz_wind: bool = False
+    sensed_nz_wind_tau_s: float = 0.4
+    sensed_nz_wind_lag_s: float = 0.09
 
     def __post_init__(self):
         for name in ("q_alpha", "q_q", "q_theta", "q_i_theta", "q_i_gamma"):
@@ -238,6 +251,14 @@ class LQConfig:
         if not isinstance(self.sensed_reserve_holds_integrators, bool):
             raise ValueError("sensed_reserve_holds_integrators must be a bool, got "
                              f"{self.sensed_reserve_holds_integrators!r}")
+        if not isinstance(self.sensed_nz_wind, bool):
+            raise ValueError(f"sensed_nz_wind must be a bool, got {self.sensed_nz_wind!r}")
+        k = self.sensed_nz_wind_tau_s
+        if not (isinstance(k, (int, float)) and math.isfinite(k) and 0.02 <= k <= 2.0):
+            raise ValueError(f"sensed_nz_wind_tau_s must be in [0.02, 2] s, got {k!r}")
+        k = self.sensed_nz_wind_lag_s
+        if not (isinstance(k, (int, float)) and math.isfinite(k) and 0.0 <= k <= 0.5):
+            raise ValueError(f"sensed_nz_wind_lag_s must be in [0, 0.5] s, got {k!r}")
         if self.sensed_reference_order not in (2, 3) or isinstance(self.sensed_reference_order, bool):
             raise ValueError(f"sensed_reference_order must be 2 or 3, got {self.sensed_reference_order!r}")
         for name in ("sensed_r_canard", "sensed_r_elevator"):
@@ -274,6 +295,9 @@ class LQDesign:
         (B_αq⁻¹ A_αq[:, V] of the linearisation's speed column) [rad/(m/s)], for the sensed
         law's airspeed-gust feed-forward; None on exact signals, with the feed-forward off or
         without a ``speed_mps`` state in the model
+    nz_coefficients : (Z_α, Z_q, Z_δc, Z_δe, Z_V) of the model's α̇ row
+        (:func:`dlc.laws.nz_wind.nz_alpha_coefficients`) for ``sensed_nz_wind``; None on exact
+        signals or with it off
     """
 
     L: np.ndarray
@@ -288,6 +312,7 @@ class LQDesign:
     config: LQConfig
     reference_ff: np.ndarray | None = None
     u_per_speed: np.ndarray | None = None
+    nz_coefficients: tuple | None = None
 
     @property
     def K(self) -> np.ndarray:
@@ -365,7 +390,8 @@ def design_lq(model: LinearModel, config: LQConfig | None = None) -> LQDesign:
         names = model.state_names
         rows = [names.index("alpha_rad"), names.index("q_radps")]
         u_per_speed = np.linalg.solve(m3.B[:2], np.asarray(model.A, dtype=float)[rows, names.index("speed_mps")])
-    return LQDesign(L, Li, Kaw, Rf, Aa, Ba, E, u_per_gamma, m3, cfg, ff, u_per_speed)
+    nz = nz_alpha_coefficients(model) if sensed and cfg.sensed_nz_wind else None
+    return LQDesign(L, Li, Kaw, Rf, Aa, Ba, E, u_per_gamma, m3, cfg, ff, u_per_speed, nz)
 
 
 class AirspeedGustEstimator:
@@ -478,8 +504,10 @@ class LQLaw:
         self.name = name
         self.rate_hz = float(self.config.rate_hz)
         self.dt_s = 1.0 / self.rate_hz
-        self.front = DLCFrontEnd(self.config.stick, self.config.trim_alpha_window, self.config.limits, "LQ",
-                                 sensors=self.config.sensors, dt_s=self.dt_s)
+        cfg = self.config
+        nz_on = design.nz_coefficients is not None and is_sensed(cfg.sensors)
+        self.front = DLCFrontEnd(cfg.stick, cfg.trim_alpha_window, cfg.limits, "LQ", sensors=cfg.sensors,
+                                 dt_s=self.dt_s, wind_tau_s=cfg.sensed_nz_wind_tau_s if nz_on else WIND_TAU_S)
         self.stick, self.alpha_trim = self.front.stick, self.front.alpha_trim
         self.sensed = self.front.sensed
         #: seconds of samples the law wants through :meth:`observe` before engage (sensed)
@@ -497,6 +525,11 @@ class LQLaw:
             sp = self.config.sensors
             self.speed_gust = AirspeedGustEstimator(self.config.sensed_airspeed_gust_tau_s, self.dt_s,
                                                     max(sp.pitot_static.lag_s - sp.ins.lag_s, 0.0))
+        #: the accelerometer's high-frequency wind α (``sensed_nz_wind``, sensed signals only), or None
+        self.nz_wind = None
+        if nz_on:
+            self.nz_wind = NzWindAlpha(design.nz_coefficients, cfg.sensed_nz_wind_tau_s, self.dt_s,
+                                       cfg.sensed_nz_wind_lag_s, cfg.sensors.ins.lag_s)
         self.airspeed_gust0_mps = 0.0
         self._zero_state()
         # canard authority reserve (issue 9 item 4): the one hook is in update(), before saturate()
@@ -574,6 +607,8 @@ class LQLaw:
         self.x_ref_theta = np.zeros(3)  # that part of x_ref
         if getattr(self, "reference", None) is not None:
             self.reference.reset()
+        if getattr(self, "nz_wind", None) is not None:
+            self.nz_wind.reset()
 
     # -- Law protocol -------------------------------------------------------
     def observe(self, meas: Measurement) -> None:
@@ -659,6 +694,9 @@ class LQLaw:
         """:meth:`update` on sensed signals: θ̂, γ̂, α̂_ground of the rate-aided INS
         estimator and the complementary wind α (:class:`DLCFrontEnd`), the same law."""
         theta, gamma, a_gnd, a_w = self.front.signals(meas)
+        if self.nz_wind is not None and not self.front.vane_failed:  # hook: + the n_z path's high-pass
+            a_w = self.nz_wind.update(a_w, meas.nz_g, meas.q_radps, meas.canard_rad, meas.elevator_rad,
+                                      meas.speed_mps, a_gnd)
         q = meas.q_radps
         if not (_isfinite(theta) and _isfinite(gamma) and _isfinite(a_gnd) and _isfinite(q)):
             self.invalid_count += 1
