@@ -155,6 +155,10 @@ class LQConfig:
         [s], [0.02, 2] (the crossover to the accelerometer; without it the front end's
         :data:`dlc.laws.dlc_front.WIND_TAU_S`)
     sensed_nz_wind_lag_s : first-order smoothing of the accelerometer path [s], [0, 0.5] (0 = none)
+    sensed_gust_lead_s, sensed_gust_lead_lag_s : on sensed signals, a lead-lag (1 + T s)/(1 + T_f s)
+        on the wind α of the gust feed-forward, T in [0, 0.2] s (0 = off), T_f in [0.005, 0.2] s (our
+        addition): T = the actuators' time constant puts the surfaces' lift where the quasi-steady
+        cancellation wants it, T_f bounds the noise gain at T/T_f
     sensed_reference_omega_radps : ω [rad/s] of the flight-path reference model
         ω³/(s + ω)³ of the sensed law (:mod:`dlc.laws.reference_model`): the stick's
         Δγ goes through it, the model-inverse feedforward of its trajectory commands
@@ -203,6 +207,8 @@ class LQConfig:
     sensed_nz_wind: bool = False
     sensed_nz_wind_tau_s: float = 0.4
     sensed_nz_wind_lag_s: float = 0.09
+    sensed_gust_lead_s: float = 0.0
+    sensed_gust_lead_lag_s: float = 0.02
 
     def __post_init__(self):
         for name in ("q_alpha", "q_q", "q_theta", "q_i_theta", "q_i_gamma"):
@@ -259,6 +265,12 @@ class LQConfig:
         k = self.sensed_nz_wind_lag_s
         if not (isinstance(k, (int, float)) and math.isfinite(k) and 0.0 <= k <= 0.5):
             raise ValueError(f"sensed_nz_wind_lag_s must be in [0, 0.5] s, got {k!r}")
+        k = self.sensed_gust_lead_s
+        if not (isinstance(k, (int, float)) and math.isfinite(k) and 0.0 <= k <= 0.2):
+            raise ValueError(f"sensed_gust_lead_s must be in [0, 0.2] s, got {k!r}")
+        k = self.sensed_gust_lead_lag_s
+        if not (isinstance(k, (int, float)) and math.isfinite(k) and 0.005 <= k <= 0.2):
+            raise ValueError(f"sensed_gust_lead_lag_s must be in [0.005, 0.2] s, got {k!r}")
         if self.sensed_reference_order not in (2, 3) or isinstance(self.sensed_reference_order, bool):
             raise ValueError(f"sensed_reference_order must be 2 or 3, got {self.sensed_reference_order!r}")
         for name in ("sensed_r_canard", "sensed_r_elevator"):
@@ -581,6 +593,10 @@ class LQLaw:
         self._theta_k = float(cfg.sensed_reference_theta_gain)
         self._theta_w = float(cfg.sensed_reference_theta_washout_radps)
         self._holds = bool(cfg.sensed_reserve_holds_integrators)
+        # the wind α's lead-lag (1 + T s)/(1 + T_f s) = T/T_f + (1 − T/T_f)/(1 + T_f s) (sensed only)
+        self._lead = self.sensed and cfg.sensed_gust_lead_s > 0.0
+        self._lead_k = cfg.sensed_gust_lead_s / cfg.sensed_gust_lead_lag_s
+        self._lead_a = math.exp(-dt / cfg.sensed_gust_lead_lag_s)
         self._alpha_over_ground = bool(cfg.alpha_over_ground)
         self._governor = bool(cfg.governor)
 
@@ -597,6 +613,7 @@ class LQLaw:
         self.governor_rad = 0.0
         self._governor_dir = 0.0
         self.alpha_wind_rad = 0.0
+        self._lead_lp = 0.0  # the lead-lag's low-pass state (sensed_gust_lead_s)
         self.airspeed_gust_mps = 0.0  # ΔV_w since engage (sensed law's airspeed-gust feed-forward)
         self.gust_ff_scale = 1.0
         self.x = np.zeros(3)
@@ -735,7 +752,11 @@ class LQLaw:
         if not (self._holds and self.reserve.active):
             self._integrate(self.theta0_rad + xr2 - theta, self.gamma_ref_eff_rad - gamma)
         # else conditional integration: the integrators hold while the reserve holds the canard (last sample)
-        self.alpha_wind_rad = a_w - self.front.alpha_wind0_rad  # change since engage (the rest is trimmed)
+        a_w = a_w - self.front.alpha_wind0_rad  # change since engage (the rest is trimmed)
+        if self._lead:
+            lp = self._lead_lp = self._lead_a * self._lead_lp + (1.0 - self._lead_a) * a_w
+            a_w = self._lead_k * a_w + (1.0 - self._lead_k) * lp
+        self.alpha_wind_rad = a_w
         if self.speed_gust is not None:
             dv = self.speed_gust.update(meas)
             if not _isfinite(self.airspeed_gust0_mps):
