@@ -5,7 +5,9 @@ update on 2- and 3-vectors, ``CanardReserve.apply`` and ``GammaReferenceModel.up
 ``trajectory_surfaces`` through ``np.linalg.solve``), kept verbatim as the reference. Both laws
 get the same thousands of samples (exact and sensed paths; NaN, infinite and absurd fields,
 held samples, a stuck vane, stick extremes and NaN stick, saturations, the canard reserve, the
-governor, the reference model) and must give the same commands, telemetry and counters.
+governor, the reference model) and must give the same commands, telemetry and counters. The sensed
+options added after the rewrite (``sensed_nz_wind``'s :class:`NzWindAlpha` hook and the wind α's
+lead-lag ``sensed_gust_lead_s``) are added to it in the same form.
 
 Not bit for bit: NumPy's small matrix-vector products run through OpenBLAS kernels that fuse
 multiply-adds (on this machine's Haswell kernel: l₁x₁, then fma(l₀, x₀, ·), then fma(l₂, x₂, ·)),
@@ -24,7 +26,8 @@ import numpy as np
 import pytest
 
 from dlc.laws.base import Commands, Measurement, PilotInput, ground_alpha_rad, plausible
-from dlc.laws.dlc_front import DLCFrontEnd
+from dlc.laws.dlc_front import WIND_TAU_S, DLCFrontEnd
+from dlc.laws.nz_wind import NzWindAlpha
 from dlc.laws.lq import AirspeedGustEstimator, LQConfig, LQDesign, LQLaw, design_lq, saturate
 from dlc.laws.reference_model import GammaReferenceModel, theta_assist, trajectory_surfaces
 from dlc.laws.reserve import CanardReserve, CanardReserveConfig
@@ -57,14 +60,19 @@ class ReferenceLQ:
         self.name = name
         self.rate_hz = float(self.config.rate_hz)
         self.dt_s = 1.0 / self.rate_hz
+        cfg = self.config
+        nz_on = design.nz_coefficients is not None and cfg.sensors is not None and not cfg.sensors.is_exact
         self.front = DLCFrontEnd(self.config.stick, self.config.trim_alpha_window, self.config.limits, "LQ",
-                                 sensors=self.config.sensors, dt_s=self.dt_s)
+                                 sensors=self.config.sensors, dt_s=self.dt_s,
+                                 wind_tau_s=cfg.sensed_nz_wind_tau_s if nz_on else WIND_TAU_S)
         self.stick, self.alpha_trim = self.front.stick, self.front.alpha_trim
         self.sensed = self.front.sensed
         #: seconds of samples the law wants through :meth:`observe` before engage (sensed)
         self.engage_history_s = self.front.engage_history_s
         self.invalid_count = 0
         self._engaged = False
+        self.nz_wind = (NzWindAlpha(design.nz_coefficients, cfg.sensed_nz_wind_tau_s, self.dt_s,
+                                    cfg.sensed_nz_wind_lag_s, cfg.sensors.ins.lag_s) if nz_on else None)
         #: the sensed law's flight-path reference model (two degrees of freedom), or None
         self.reference = None
         if design.reference_ff is not None:
@@ -104,8 +112,11 @@ class ReferenceLQ:
         self.u_transient = np.zeros(2)  # the part of u_ff on γ̇m, γ̈m (not a steady-state demand)
         self.theta_washout = 0.0  # w = Δγm·s/(s + ω_w) of the θ part of the trajectory
         self.x_ref_theta = np.zeros(3)  # that part of x_ref
+        self.lead_lp = 0.0
         if getattr(self, "reference", None) is not None:
             self.reference.reset()
+        if getattr(self, "nz_wind", None) is not None:
+            self.nz_wind.reset()
 
     # -- Law protocol -------------------------------------------------------
     def observe(self, meas: Measurement) -> None:
@@ -187,6 +198,9 @@ class ReferenceLQ:
         d = self.design
         cfg = self.config
         theta, gamma, a_gnd, a_w = self.front.signals(meas)
+        if self.nz_wind is not None and not self.front.vane_failed:
+            a_w = self.nz_wind.update(a_w, meas.nz_g, meas.q_radps, meas.canard_rad, meas.elevator_rad,
+                                      meas.speed_mps, a_gnd)
         if not all(math.isfinite(v) for v in (theta, gamma, a_gnd, meas.q_radps)):
             self.invalid_count += 1
             return self._commands()
@@ -216,6 +230,11 @@ class ReferenceLQ:
             self.xi = self.xi + self.dt_s * (e + d.Kaw @ (self.u_unsat - self.u_sat))
         # else conditional integration: the integrators hold while the reserve holds the canard (last sample)
         self.alpha_wind_rad = a_w - self.front.alpha_wind0_rad  # change since engage (the rest is trimmed)
+        if cfg.sensed_gust_lead_s > 0.0:  # (1 + T s)/(1 + T_f s) = T/T_f + (1 − T/T_f)/(1 + T_f s)
+            a = math.exp(-self.dt_s / cfg.sensed_gust_lead_lag_s)
+            k = cfg.sensed_gust_lead_s / cfg.sensed_gust_lead_lag_s
+            self.lead_lp = a * self.lead_lp + (1.0 - a) * self.alpha_wind_rad
+            self.alpha_wind_rad = k * self.alpha_wind_rad + (1.0 - k) * self.lead_lp
         if self.speed_gust is not None:
             dv = self.speed_gust.update(meas)
             if not math.isfinite(self.airspeed_gust0_mps):
@@ -479,9 +498,9 @@ def _compare(design: LQDesign, seq, n_observe: int):
     return fast, worst, stats
 
 
-def _design(step_design_model, sensors):
+def _design(step_design_model, sensors, **changes):
     model, _trim = step_design_model
-    return design_lq(model, LQConfig(sensors=sensors))
+    return design_lq(model, LQConfig(sensors=sensors, **changes))
 
 
 def test_scalar_lq_equals_the_numpy_law_on_exact_signals(step_design_model):
@@ -492,12 +511,14 @@ def test_scalar_lq_equals_the_numpy_law_on_exact_signals(step_design_model):
     assert worst <= TOL_RAD
 
 
-@pytest.mark.parametrize("name", ["typical", "degraded"])
-def test_scalar_lq_equals_the_numpy_law_on_sensed_signals(step_design_model, name):
+@pytest.mark.parametrize("name, changes", [("typical", {}), ("degraded", {}),
+                                           ("typical", {"sensed_gust_lead_s": 0.05, "sensed_nz_wind_lag_s": 0.0}),
+                                           ("typical", {"sensed_nz_wind": False})])
+def test_scalar_lq_equals_the_numpy_law_on_sensed_signals(step_design_model, name, changes):
     from dlc.sensors import sensor_config
 
     seq = _samples(6000, 2)
-    design = _design(step_design_model, sensor_config(name))
+    design = _design(step_design_model, sensor_config(name), **changes)
     n_obs = int(LQLaw(design).engage_history_s * 120.0) + 1
     fast, worst, stats = _compare(design, seq, n_obs)
     assert fast.reference is not None and fast.front.vane_failed_steps > 0

@@ -204,7 +204,7 @@ class LQConfig:
     sensed_airspeed_gust_feedforward: float = 1.0
     sensed_airspeed_gust_tau_s: float = 0.1
     sensed_reserve_holds_integrators: bool = True
-    sensed_nz_wind: bool = False
+    sensed_nz_wind: bool = True
     sensed_nz_wind_tau_s: float = 0.4
     sensed_nz_wind_lag_s: float = 0.09
     sensed_gust_lead_s: float = 0.0
