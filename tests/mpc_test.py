@@ -455,7 +455,8 @@ def test_a_non_finite_airspeed_holds_the_speed_disturbance():
 
 
 def test_the_mpc_flies_its_own_wind_filter_on_sensed_signals():
-    """The MPC's front end low-passes the wind α with ``MPCConfig.wind_tau_s``; the LQ keeps the shared default."""
+    """The MPC's front end low-passes the wind α with ``MPCConfig.wind_tau_s``; the LQ keeps the shared default
+    without its accelerometer blend (with it, its own crossover ``sensed_nz_wind_tau_s``)."""
     from dlc.laws.dlc_front import WIND_TAU_S
     from dlc.laws.lq import LQConfig, LQLaw, design_lq
     from dlc.sensors import sensor_config
@@ -463,8 +464,9 @@ def test_the_mpc_flies_its_own_wind_filter_on_sensed_signals():
     typ = sensor_config("typical")
     law = MPCLaw(MODEL, MPCConfig(sensors=typ, wind_tau_s=0.045))
     assert law.front.wind.tau_s == 0.045
-    lq = LQLaw(design_lq(MODEL, LQConfig(sensors=typ)))
+    lq = LQLaw(design_lq(MODEL, LQConfig(sensors=typ, sensed_nz_wind=False)))
     assert lq.front.wind.tau_s == WIND_TAU_S
+    assert LQLaw(design_lq(MODEL, LQConfig(sensors=typ, sensed_nz_wind_tau_s=0.3))).front.wind.tau_s == 0.3
     with pytest.raises(ValueError, match="wind_tau_s"):
         MPCConfig(wind_tau_s=0.0)
     with pytest.raises(ValueError, match="speed_cutoff_hz"):
