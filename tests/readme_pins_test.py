@@ -239,8 +239,8 @@ def test_sensed_still_air_pins(law, capsys):
 
 @pytest.mark.slow
 def test_degraded_still_air_pins(capsys):
-    ctx = "`degraded` sensors, still air: canard rate RMS LQ 5.70, MPC 5.04 °/s"
-    pin(_still_air_canard_rms("lq", 1, capsys, "degraded"), "5.70", ctx)
+    ctx = "`degraded` sensors, still air: canard rate RMS LQ 4.17, MPC 5.04 °/s"
+    pin(_still_air_canard_rms("lq", 1, capsys, "degraded"), "4.17", ctx)
     pin(_still_air_canard_rms("mpc", 1, capsys, "degraded"), "5.04", ctx)
 
 
@@ -269,14 +269,14 @@ def _sensed_study(sensors: str, tmp_path, capsys) -> dict:
 @pytest.mark.slow
 def test_sensed_study_typical_pins(tmp_path, capsys):
     js = _sensed_study("typical", tmp_path, capsys)
-    for law, txt, lo, hi, ctx in (("lq", "2.21", "1.79", "2.87", "σ along LQ **2.21 m** (CI 1.79 … 2.87;"),
+    for law, txt, lo, hi, ctx in (("lq", "1.94", "1.59", "2.49", "σ along LQ **1.94 m** (CI 1.59 … 2.49;"),
                                   ("mpc", "1.67", "1.32", "2.35", "MPC **1.67 m**\n(1.32 … 2.35"),
                                   ("conventional", "40.9", "32.8", "50.8", "conventional 40.9 m\n(32.8 … 50.8)")):
         pin(js[law]["touchdown_along_sd_m"], txt, ctx)
         pin(js[law]["touchdown_along_sd_ci_m"][0], lo, ctx)
         pin(js[law]["touchdown_along_sd_ci_m"][1], hi, ctx)
-    ctx = "−38.7 m (LQ) and −39.2 m (MPC), both\nCIs excluding 0"
-    for law, txt in (("lq", "−38.7"), ("mpc", "−39.2")):
+    ctx = "−38.9 m (LQ) and −39.2 m (MPC), both\nCIs excluding 0"
+    for law, txt in (("lq", "−38.9"), ("mpc", "−39.2")):
         along = js["paired"][f"{law}_vs_conventional"]["along"]
         pin(along["sd_diff"], txt, ctx)
         assert along["sd_diff_excludes_zero"]
@@ -285,8 +285,8 @@ def test_sensed_study_typical_pins(tmp_path, capsys):
 @pytest.mark.slow
 def test_sensed_study_degraded_pins(tmp_path, capsys):
     js = _sensed_study("degraded", tmp_path, capsys)
-    ctx = "LQ 4.09 m, MPC 3.26 m, conventional 42.3 m, 0 failed"
-    pin(js["lq"]["touchdown_along_sd_m"], "4.09", ctx)
+    ctx = "LQ 3.75 m, MPC 3.26 m, conventional 42.3 m, 0 failed"
+    pin(js["lq"]["touchdown_along_sd_m"], "3.75", ctx)
     pin(js["mpc"]["touchdown_along_sd_m"], "3.26", ctx)
     pin(js["conventional"]["touchdown_along_sd_m"], "42.3", ctx)
 
