@@ -114,11 +114,16 @@ def test_nz_wind_changes_nothing_on_exact_signals():
 
 
 def test_gust_lead_speeds_the_feedforward():
-    """The lead-lag (1 + T s)/(1 + T_f s) on the wind α: a step in the estimate gives T/T_f at once,
-    then decays to 1 with T_f."""
-    cfg = LQConfig(sensors=_typical(), sensed_gust_lead_s=0.05, sensed_gust_lead_lag_s=0.02)
-    law = LQLaw(design_lq(MODEL, cfg))
-    assert law._lead and law._lead_k == pytest.approx(2.5)
+    """The lead-lag (1 + T s)/(1 + T_f s) on the wind α (T = the actuators' 0.05 s): the estimate's peak
+    comes sooner and its error over the gust is smaller than without it."""
+    t, est0, true, _, _ = _fly_gust(LQConfig(sensors=_typical()))
+    _, est1, _, _, law = _fly_gust(LQConfig(sensors=_typical(), sensed_gust_lead_s=0.05, sensed_gust_lead_lag_s=0.02))
+    assert law._lead
+    g = (t >= 3.0) & (t <= 4.0)
+    e0 = np.sqrt(np.mean((est0[g] - true[g]) ** 2))
+    e1 = np.sqrt(np.mean((est1[g] - true[g]) ** 2))
+    assert e1 < 0.85 * e0
+    assert t[np.argmax(est1)] < t[np.argmax(est0)]
 
 
 @pytest.mark.parametrize("kw", [dict(sensed_nz_wind=1), dict(sensed_nz_wind_tau_s=0.01),
