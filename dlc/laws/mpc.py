@@ -84,7 +84,7 @@ from dlc.laws.dlc_front import DLCFrontEnd, check_sensor_config, is_sensed
 from dlc.laws.mpc_reserve import TargetReserve, target_system
 from dlc.laws.reserve import CanardReserveConfig
 from dlc.laws.estimation import Lowpass2
-from dlc.laws.nz_wind import NzWindAlpha, nz_alpha_coefficients
+from dlc.laws.nz_wind import GroundAlphaLowpass, NzWindAlpha, nz_alpha_coefficients
 from dlc.laws.trim_alpha import DEFAULT_WINDOW, check_window
 from dlc.linear_model import LinearModel, pitch_model
 from dlc.pilot.stick import StickConfig
@@ -183,6 +183,9 @@ class MPCConfig:
         vane's (complementary, crossover ``wind_tau_s``: :class:`dlc.laws.nz_wind.NzWindAlpha`,
         coefficients from the design model's α̇ row; our addition, issue 14, docs/mpc.md)
     nz_wind_lag_s : first-order smoothing of that accelerometer path [s], 0 … 0.5 (0 = none)
+    nz_wind_ground_tau_s : first-order low-pass of the ground α̂ that accelerometer path subtracts
+        [s], 0 (off: the raw α̂_ground) … 2 (:class:`dlc.laws.nz_wind.GroundAlphaLowpass`: the
+        vertical channel's noise in γ̂ is not taken for wind; docs/mpc.md)
     nz_wind_cutoff_hz : a second-order Butterworth smoothing of that path at this cut-off in place of
         the first-order lag [Hz], 0 (off) or 0.2 … 0.4 × rate_hz
     sensed_gust_lead_tau_s : ``gust_lead_tau_s`` on sensed signals [s], > 0 … 2 (exact signals keep
@@ -257,7 +260,8 @@ class MPCConfig:
     gust_rate_span_m: float = 10.0
     wind_tau_s: float = 0.4
     nz_wind: bool = True
-    nz_wind_lag_s: float = 0.09
+    nz_wind_lag_s: float = 0.075
+    nz_wind_ground_tau_s: float = 0.6
     nz_wind_cutoff_hz: float = 0.0
     sensed_gust_lead_tau_s: float = 0.8
     measure_gamma: bool = True
@@ -307,6 +311,7 @@ class MPCConfig:
         if not isinstance(self.nz_wind, bool):
             raise ValueError(f"nz_wind must be a bool, got {self.nz_wind!r}")
         _finite("nz_wind_lag_s", self.nz_wind_lag_s, 0.0, 0.5)
+        _finite("nz_wind_ground_tau_s", self.nz_wind_ground_tau_s, 0.0, 2.0)
         if self.nz_wind_cutoff_hz != 0.0:
             _finite("nz_wind_cutoff_hz", self.nz_wind_cutoff_hz, 0.2, 0.4 * float(self.rate_hz))
         _finite("sensed_gust_lead_tau_s", self.sensed_gust_lead_tau_s, 0.0, 2.0, lo_open=True)
@@ -565,6 +570,9 @@ class MPCLaw:
                                     self.config.nz_wind_lag_s, self.config.sensors.ins.lag_s,
                                     self.config.nz_wind_cutoff_hz)
                         if self.config.nz_wind and self.sensed and design.nz_coefficients is not None else None)
+        #: the low-pass of the ground α̂ that path subtracts (``nz_wind_ground_tau_s``; None: off)
+        self.nz_ground = (GroundAlphaLowpass(self.config.nz_wind_ground_tau_s, self.dt_s)
+                          if self.nz_wind is not None and self.config.nz_wind_ground_tau_s > 0.0 else None)
         self._zero()
 
     def _zero(self):
@@ -623,6 +631,8 @@ class MPCLaw:
         self._zero()
         if self.nz_wind is not None:
             self.nz_wind.reset()
+        if self.nz_ground is not None:
+            self.nz_ground.reset()
         a_trim = ep.alpha_trim_rad
         if self.sensed:
             meas = self.front.filtered(meas)
@@ -669,8 +679,9 @@ class MPCLaw:
             meas, _bad = self.front.guard.check(meas)
             theta, gamma, a_gnd_s, a_w_s = self.front.signals(meas)
             if self.nz_wind is not None and not self.front.vane_failed:  # hook: + the n_z path's high-pass
+                a_g_nz = a_gnd_s if self.nz_ground is None else self.nz_ground.update(a_gnd_s)  # hook 2
                 a_w_s = self.nz_wind.update(a_w_s, meas.nz_g, meas.q_radps, meas.canard_rad, meas.elevator_rad,
-                                            meas.speed_mps, a_gnd_s)
+                                            meas.speed_mps, a_g_nz)
         vals = (meas.alpha_rad, meas.q_radps, theta) + ((gamma,) if self.ng else ())
         if not all(math.isfinite(v) for v in vals):
             self.invalid_count += 1

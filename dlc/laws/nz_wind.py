@@ -123,3 +123,37 @@ class NzWindAlpha:
         self._lp_in = self._x_n
         self.alpha_wind_hf_rad = self._x_n - self._lp
         return alpha_wind_lp_rad + self.alpha_wind_hf_rad
+
+
+class GroundAlphaLowpass:
+    """First-order low-pass of the ground α̂ the accelerometer path subtracts
+    (``MPCConfig.nz_wind_ground_tau_s``; issue 14, docs/mpc.md).
+
+    α̂_ground = θ̂ − γ̂ carries the vertical channel's noise (γ̂ = ḣ̂/V) in the band the
+    accelerometer's wind α is taken from, while the ground α itself moves little there (the
+    law holds the path through a gust: α_w is the air's change, not the aircraft's). Its change
+    enters :class:`NzWindAlpha` only through the high-pass, so a low-pass here takes that noise
+    out of the feed-forward and leaves the vane's and the accelerometer's parts as they are.
+    Exact discretisation of 1/(τ s + 1) at ``dt_s``; starts on its first finite input; a
+    non-finite input passes through (:class:`NzWindAlpha` holds on it).
+    """
+
+    def __init__(self, tau_s: float, dt_s: float):
+        if not (math.isfinite(tau_s) and tau_s > 0.0 and math.isfinite(dt_s) and dt_s > 0.0):
+            raise ValueError(f"tau_s and dt_s must be > 0, got {tau_s!r}, {dt_s!r}")
+        self._a = math.exp(-float(dt_s) / float(tau_s))
+        self.reset()
+
+    def reset(self) -> None:
+        """Restart: the next finite input is the filter's state."""
+        self._x = math.nan
+
+    def update(self, alpha_ground_rad: float) -> float:
+        """One step: the low-passed ground α [rad]."""
+        if not math.isfinite(alpha_ground_rad):
+            return alpha_ground_rad
+        if not math.isfinite(self._x):
+            self._x = float(alpha_ground_rad)
+        else:
+            self._x = self._a * self._x + (1.0 - self._a) * alpha_ground_rad
+        return self._x
