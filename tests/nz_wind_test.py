@@ -7,7 +7,7 @@ import pytest
 
 from dlc.laws.estimation import G0_MPS2, first_order_lowpass
 from dlc.laws.mpc import MPCConfig, MPCLaw, design_mpc
-from dlc.laws.nz_wind import NzWindAlpha, nz_alpha_coefficients
+from dlc.laws.nz_wind import GroundAlphaLowpass, NzWindAlpha, nz_alpha_coefficients
 from dlc.linear_model import LinearModel
 
 V = 95.0
@@ -95,3 +95,66 @@ def test_nz_wind_only_on_sensed_signals_and_validated():
             MPCConfig(**bad)
     with pytest.raises(ValueError):
         NzWindAlpha((0.84, 0.0, 0.0, 0.0, 0.0), 0.4, 1 / 60)  # Z_α must be < 0
+
+
+def test_ground_alpha_lowpass_is_the_first_order_step_response():
+    """Step of the ground α̂ after a first sample of 0: 1 − exp(−t/τ) at the samples (exact
+    discretisation, independent closed form); a non-finite input passes through, reset restarts."""
+    dt, tau = 1.0 / 60.0, 0.6
+    lp = GroundAlphaLowpass(tau, dt)
+    assert lp.update(0.0) == 0.0  # starts on its first input
+    for k in range(1, 121):
+        assert lp.update(1.0) == pytest.approx(1.0 - math.exp(-k * dt / tau), abs=1e-12)
+    assert math.isnan(lp.update(math.nan))
+    lp.reset()
+    assert lp.update(0.25) == 0.25
+    for bad in ((0.0, dt), (tau, 0.0), (math.inf, dt)):
+        with pytest.raises(ValueError):
+            GroundAlphaLowpass(*bad)
+
+
+def test_ground_alpha_noise_is_not_taken_for_wind_but_the_gust_is():
+    """White noise on α̂_ground (the vertical channel's γ̂ noise), no wind: the accelerometer path
+    passes it (the high-pass of −α̂_ground); with the ground α low-passed at 0.6 s its variance is
+    below the low-pass' own white-noise ratio dt / (2 τ). A 1.5 Hz wind α with the ground α
+    still (the law holds the path) is returned as before, within 2 % of its amplitude."""
+    z = nz_alpha_coefficients(MODEL4)
+    dt, tau = 1.0 / 60.0, 0.4
+    rng = np.random.default_rng(3)
+    noise = rng.normal(0.0, math.radians(0.01), 1200)
+    out = {}
+    for name, lp in (("raw", None), ("lp", GroundAlphaLowpass(0.6, dt))):
+        est = NzWindAlpha(z, tau, dt)
+        y = []
+        for k in range(1200):
+            a_g = noise[k] if lp is None else lp.update(noise[k])
+            y.append(est.update(0.0, 1.0, 0.0, 0.0, 0.0, V, a_g))
+        out[name] = np.var(y[120:])
+    assert out["raw"] > 0.5 * np.var(noise)
+    assert out["lp"] < 0.014 * out["raw"]  # the low-pass alone: dt / (2 τ) = 0.014 of white noise
+    est, lp = NzWindAlpha(z, tau, dt), GroundAlphaLowpass(0.6, dt)
+    b0, b1, a1 = first_order_lowpass(tau, dt)
+    x_prev = yv = 0.0
+    err = []
+    for k in range(600):
+        a_w = math.radians(1.0) * math.sin(2 * math.pi * 1.5 * k * dt)
+        yv = a_w if k == 0 else b0 * a_w + b1 * x_prev - a1 * yv
+        x_prev = a_w
+        o = est.update(yv, _nz(*z, a_w, 0.0, 0.0, 0.0, 0.0), 0.0, 0.0, 0.0, V, lp.update(0.0))
+        if k > 60:
+            err.append(o - a_w)
+    assert np.max(np.abs(err)) < 0.02 * math.radians(1.0)
+
+
+def test_ground_alpha_lowpass_only_with_the_accelerometer_path_and_validated():
+    from dlc.sensors import sensor_config
+
+    typ = sensor_config("typical")
+    assert MPCConfig().nz_wind_ground_tau_s > 0.0
+    assert MPCLaw(MODEL4, MPCConfig()).nz_ground is None  # exact signals: unchanged law
+    assert MPCLaw(MODEL4, MPCConfig(sensors=typ)).nz_ground is not None
+    assert MPCLaw(MODEL4, MPCConfig(sensors=typ, nz_wind=False)).nz_ground is None
+    assert MPCLaw(MODEL4, MPCConfig(sensors=typ, nz_wind_ground_tau_s=0.0)).nz_ground is None
+    for bad in (-0.1, 2.5, math.nan):
+        with pytest.raises(ValueError):
+            MPCConfig(nz_wind_ground_tau_s=bad)
