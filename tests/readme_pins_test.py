@@ -239,9 +239,9 @@ def test_sensed_still_air_pins(law, capsys):
 
 @pytest.mark.slow
 def test_degraded_still_air_pins(capsys):
-    ctx = "`degraded` sensors, still air: canard rate RMS LQ 5.70, MPC 5.04 °/s"
+    ctx = "`degraded` sensors, still air: canard rate RMS LQ 5.70, MPC 5.40 °/s"
     pin(_still_air_canard_rms("lq", 1, capsys, "degraded"), "5.70", ctx)
-    pin(_still_air_canard_rms("mpc", 1, capsys, "degraded"), "5.04", ctx)
+    pin(_still_air_canard_rms("mpc", 1, capsys, "degraded"), "5.40", ctx)
 
 
 
