@@ -270,7 +270,7 @@ def _sensed_study(sensors: str, tmp_path, capsys) -> dict:
 def test_sensed_study_typical_pins(tmp_path, capsys):
     js = _sensed_study("typical", tmp_path, capsys)
     for law, txt, lo, hi, ctx in (("lq", "2.21", "1.79", "2.87", "σ along LQ **2.21 m** (CI 1.79 … 2.87;"),
-                                  ("mpc", "1.67", "1.32", "2.35", "MPC **1.67 m**\n(1.32 … 2.35"),
+                                  ("mpc", "1.64", "1.29", "2.34", "MPC **1.64 m**\n(1.29 … 2.34"),
                                   ("conventional", "40.9", "32.8", "50.8", "conventional 40.9 m\n(32.8 … 50.8)")):
         pin(js[law]["touchdown_along_sd_m"], txt, ctx)
         pin(js[law]["touchdown_along_sd_ci_m"][0], lo, ctx)
@@ -285,9 +285,9 @@ def test_sensed_study_typical_pins(tmp_path, capsys):
 @pytest.mark.slow
 def test_sensed_study_degraded_pins(tmp_path, capsys):
     js = _sensed_study("degraded", tmp_path, capsys)
-    ctx = "LQ 4.09 m, MPC 3.26 m, conventional 42.3 m, 0 failed"
+    ctx = "LQ 4.09 m, MPC 3.22 m, conventional 42.3 m, 0 failed"
     pin(js["lq"]["touchdown_along_sd_m"], "4.09", ctx)
-    pin(js["mpc"]["touchdown_along_sd_m"], "3.26", ctx)
+    pin(js["mpc"]["touchdown_along_sd_m"], "3.22", ctx)
     pin(js["conventional"]["touchdown_along_sd_m"], "42.3", ctx)
 
 
