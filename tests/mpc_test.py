@@ -553,3 +553,23 @@ def test_sensed_signals_scale_the_input_weights_exact_ones_keep_the_thesis_r():
     for bad in (0.5, math.nan, 101.0):
         with pytest.raises(ValueError, match="sensed_r_scale"):
             MPCConfig(sensed_r_scale=bad)
+
+
+def test_slow_sensor_r_scale_applies_only_where_the_law_flies_the_slow_rate():
+    """``slow_sensor_r_scale`` (opt-in) replaces ``sensed_r_scale`` only when :func:`rate_for_sensors`
+    drops the law to 30 Hz (`degraded`: 40 Hz vane and INS); `typical` (60 Hz) and exact signals keep
+    their R; 0 = off; validated."""
+    from dlc.laws.mpc import SLOW_SENSOR_RATE_HZ, rate_for_sensors
+    from dlc.sensors import sensor_config
+
+    thesis_r = np.diag([1.0, 2.0])
+    deg = rate_for_sensors(MPCConfig(sensors=sensor_config("degraded"), slow_sensor_r_scale=6.0))
+    assert deg.rate_hz == SLOW_SENSOR_RATE_HZ and deg.sensed_r_scale == 6.0
+    assert np.allclose(design_mpc(MODEL, deg).problem.R, 6.0 * thesis_r, rtol=0, atol=1e-15)
+    assert rate_for_sensors(MPCConfig(sensors=sensor_config("degraded"))).sensed_r_scale == MPCConfig().sensed_r_scale
+    for sens in (sensor_config("typical"), sensor_config("ideal"), None):
+        cfg = MPCConfig(sensors=sens, slow_sensor_r_scale=6.0)
+        assert rate_for_sensors(cfg) is cfg
+    for bad in (0.5, -1.0, math.nan, 101.0):
+        with pytest.raises(ValueError, match="slow_sensor_r_scale"):
+            MPCConfig(slow_sensor_r_scale=bad)

@@ -136,6 +136,11 @@ class MPCConfig:
         let a pitch oscillation grow below ≈ 25 m in severe turbulence (the sensors' lags
         leave the loop too little margin there) and the aircraft departed; exact signals
         keep the thesis' R (docs/faults.md §10, docs/mpc.md)
+    slow_sensor_r_scale : ``sensed_r_scale`` in its place when the law flies
+        :data:`SLOW_SENSOR_RATE_HZ` because its α vane or INS is slower than ``rate_hz``
+        (:func:`rate_for_sensors`; the ``degraded`` set), 0 (off: ``sensed_r_scale``) or 1 … 100.
+        Opt-in: with ``degraded`` sensors the default weights depart in severe turbulence
+        (docs/mpc.md, "The `degraded` landing"); ``typical`` and exact signals are not affected
     kappa : barrier weight κ (fixed, §3.3.3), > 0
     kmax : Newton iteration cap Kmax (Alg. 3.2), 1 … 100 (6: the smallest cap whose closed-loop cost
         on the Fast MPC benchmark stays within the issue-10 bound, see docs/mpc.md)
@@ -241,6 +246,7 @@ class MPCConfig:
     r_canard: float = 1.0
     r_elevator: float = 2.0
     sensed_r_scale: float = 3.0
+    slow_sensor_r_scale: float = 0.0
     kappa: float = 1e-4
     kmax: int = 6
     tol: float = 1e-3
@@ -289,6 +295,8 @@ class MPCConfig:
         for name in ("r_canard", "r_elevator"):
             _finite(name, getattr(self, name), 0.0, 1e8, lo_open=True)
         _finite("sensed_r_scale", self.sensed_r_scale, 1.0, 100.0)
+        if self.slow_sensor_r_scale != 0.0:
+            _finite("slow_sensor_r_scale", self.slow_sensor_r_scale, 1.0, 100.0)
         _finite("kappa", self.kappa, 0.0, 1.0, lo_open=True)
         if isinstance(self.kmax, bool) or not isinstance(self.kmax, (int, np.integer)) or not 1 <= self.kmax <= 100:
             raise ValueError(f"kmax must be an integer in 1 … 100, got {self.kmax!r}")
@@ -898,14 +906,16 @@ SLOW_SENSOR_RATE_HZ = 30.0
 
 def rate_for_sensors(cfg: MPCConfig) -> MPCConfig:
     """``cfg`` unchanged when its sensor set (if sensed) delivers the α vane and the INS at least at
-    ``cfg.rate_hz``; else at :data:`SLOW_SENSOR_RATE_HZ` (``trim_alpha_window`` scaled to keep its time)."""
+    ``cfg.rate_hz``; else at :data:`SLOW_SENSOR_RATE_HZ` (``trim_alpha_window`` scaled to keep its time,
+    ``sensed_r_scale`` replaced by ``slow_sensor_r_scale`` when that is set)."""
     sens = cfg.sensors
     if not is_sensed(sens) or cfg.rate_hz <= SLOW_SENSOR_RATE_HZ:
         return cfg
     if min(sens.alpha_vane.rate_hz, sens.ins.rate_hz) >= cfg.rate_hz:
         return cfg
     window = max(1, round(cfg.trim_alpha_window * SLOW_SENSOR_RATE_HZ / cfg.rate_hz))
-    return dataclasses.replace(cfg, rate_hz=SLOW_SENSOR_RATE_HZ, trim_alpha_window=window)
+    r_scale = cfg.slow_sensor_r_scale if cfg.slow_sensor_r_scale > 0.0 else cfg.sensed_r_scale
+    return dataclasses.replace(cfg, rate_hz=SLOW_SENSOR_RATE_HZ, trim_alpha_window=window, sensed_r_scale=r_scale)
 
 
 def build_mpc_laws(model: LinearModel, trim=None, config: MPCConfig | None = None) -> list:
