@@ -136,7 +136,7 @@ class MPCConfig:
         let a pitch oscillation grow below ≈ 25 m in severe turbulence (the sensors' lags
         leave the loop too little margin there) and the aircraft departed; exact signals
         keep the thesis' R (docs/faults.md §10, docs/mpc.md)
-    slow_sensor_r_scale : ``sensed_r_scale`` in its place when the law flies
+    slow_sensor_r_scale : in place of ``sensed_r_scale`` when the law flies
         :data:`SLOW_SENSOR_RATE_HZ` because its α vane or INS is slower than ``rate_hz``
         (:func:`rate_for_sensors`; the ``degraded`` set), 0 (off: ``sensed_r_scale``) or 1 … 100.
         Opt-in: with ``degraded`` sensors the default weights depart in severe turbulence
