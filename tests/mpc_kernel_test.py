@@ -50,8 +50,9 @@ class ReferenceMPC(MPCLaw):
             meas, _bad = self.front.guard.check(meas)
             theta, gamma, a_gnd_s, a_w_s = self.front.signals(meas)
             if self.nz_wind is not None and not self.front.vane_failed:  # hook: + the n_z path's high-pass
+                a_g_nz = a_gnd_s if self.nz_ground is None else self.nz_ground.update(a_gnd_s)  # hook 2
                 a_w_s = self.nz_wind.update(a_w_s, meas.nz_g, meas.q_radps, meas.canard_rad, meas.elevator_rad,
-                                            meas.speed_mps, a_gnd_s)
+                                            meas.speed_mps, a_g_nz)
         vals = (meas.alpha_rad, meas.q_radps, theta) + ((gamma,) if self.ng else ())
         if not all(math.isfinite(v) for v in vals):
             self.invalid_count += 1

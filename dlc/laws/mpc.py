@@ -90,7 +90,7 @@ from dlc.laws.mpc_kernel import measure_target as _mk_measure_target
 from dlc.laws.mpc_reserve import TargetReserve, target_system
 from dlc.laws.reserve import CanardReserveConfig
 from dlc.laws.estimation import Lowpass2
-from dlc.laws.nz_wind import NzWindAlpha, nz_alpha_coefficients
+from dlc.laws.nz_wind import GroundAlphaLowpass, NzWindAlpha, nz_alpha_coefficients
 from dlc.laws.trim_alpha import DEFAULT_WINDOW, check_window
 from dlc.linear_model import LinearModel, pitch_model
 from dlc.pilot.stick import StickConfig
@@ -142,6 +142,11 @@ class MPCConfig:
         let a pitch oscillation grow below ≈ 25 m in severe turbulence (the sensors' lags
         leave the loop too little margin there) and the aircraft departed; exact signals
         keep the thesis' R (docs/faults.md §10, docs/mpc.md)
+    slow_sensor_r_scale : in place of ``sensed_r_scale`` when the law flies
+        :data:`SLOW_SENSOR_RATE_HZ` because its α vane or INS is slower than ``rate_hz``
+        (:func:`rate_for_sensors`; the ``degraded`` set), 0 (off: ``sensed_r_scale``) or 1 … 100.
+        Opt-in: with ``degraded`` sensors the default weights depart in severe turbulence
+        (docs/mpc.md, "The `degraded` landing"); ``typical`` and exact signals are not affected
     kappa : barrier weight κ (fixed, §3.3.3), > 0
     kmax : Newton iteration cap Kmax (Alg. 3.2), 1 … 100 (6: the smallest cap whose closed-loop cost
         on the Fast MPC benchmark stays within the issue-10 bound, see docs/mpc.md)
@@ -189,6 +194,9 @@ class MPCConfig:
         vane's (complementary, crossover ``wind_tau_s``: :class:`dlc.laws.nz_wind.NzWindAlpha`,
         coefficients from the design model's α̇ row; our addition, issue 14, docs/mpc.md)
     nz_wind_lag_s : first-order smoothing of that accelerometer path [s], 0 … 0.5 (0 = none)
+    nz_wind_ground_tau_s : first-order low-pass of the ground α̂ that accelerometer path subtracts
+        [s], 0 (off: the raw α̂_ground) … 2 (:class:`dlc.laws.nz_wind.GroundAlphaLowpass`: the
+        vertical channel's noise in γ̂ is not taken for wind; docs/mpc.md)
     nz_wind_cutoff_hz : a second-order Butterworth smoothing of that path at this cut-off in place of
         the first-order lag [Hz], 0 (off) or 0.2 … 0.4 × rate_hz
     sensed_gust_lead_tau_s : ``gust_lead_tau_s`` on sensed signals [s], > 0 … 2 (exact signals keep
@@ -244,6 +252,7 @@ class MPCConfig:
     r_canard: float = 1.0
     r_elevator: float = 2.0
     sensed_r_scale: float = 3.0
+    slow_sensor_r_scale: float = 0.0
     kappa: float = 1e-4
     kmax: int = 6
     tol: float = 1e-3
@@ -263,7 +272,8 @@ class MPCConfig:
     gust_rate_span_m: float = 10.0
     wind_tau_s: float = 0.4
     nz_wind: bool = True
-    nz_wind_lag_s: float = 0.09
+    nz_wind_lag_s: float = 0.075
+    nz_wind_ground_tau_s: float = 0.6
     nz_wind_cutoff_hz: float = 0.0
     sensed_gust_lead_tau_s: float = 0.8
     measure_gamma: bool = True
@@ -291,6 +301,8 @@ class MPCConfig:
         for name in ("r_canard", "r_elevator"):
             _finite(name, getattr(self, name), 0.0, 1e8, lo_open=True)
         _finite("sensed_r_scale", self.sensed_r_scale, 1.0, 100.0)
+        if self.slow_sensor_r_scale != 0.0:
+            _finite("slow_sensor_r_scale", self.slow_sensor_r_scale, 1.0, 100.0)
         _finite("kappa", self.kappa, 0.0, 1.0, lo_open=True)
         if isinstance(self.kmax, bool) or not isinstance(self.kmax, (int, np.integer)) or not 1 <= self.kmax <= 100:
             raise ValueError(f"kmax must be an integer in 1 … 100, got {self.kmax!r}")
@@ -313,6 +325,7 @@ class MPCConfig:
         if not isinstance(self.nz_wind, bool):
             raise ValueError(f"nz_wind must be a bool, got {self.nz_wind!r}")
         _finite("nz_wind_lag_s", self.nz_wind_lag_s, 0.0, 0.5)
+        _finite("nz_wind_ground_tau_s", self.nz_wind_ground_tau_s, 0.0, 2.0)
         if self.nz_wind_cutoff_hz != 0.0:
             _finite("nz_wind_cutoff_hz", self.nz_wind_cutoff_hz, 0.2, 0.4 * float(self.rate_hz))
         _finite("sensed_gust_lead_tau_s", self.sensed_gust_lead_tau_s, 0.0, 2.0, lo_open=True)
@@ -571,6 +584,9 @@ class MPCLaw:
                                     self.config.nz_wind_lag_s, self.config.sensors.ins.lag_s,
                                     self.config.nz_wind_cutoff_hz)
                         if self.config.nz_wind and self.sensed and design.nz_coefficients is not None else None)
+        #: the low-pass of the ground α̂ that path subtracts (``nz_wind_ground_tau_s``; None: off)
+        self.nz_ground = (GroundAlphaLowpass(self.config.nz_wind_ground_tau_s, self.dt_s)
+                          if self.nz_wind is not None and self.config.nz_wind_ground_tau_s > 0.0 else None)
         self._zero()
 
     def _zero(self):
@@ -639,6 +655,8 @@ class MPCLaw:
         self._zero()
         if self.nz_wind is not None:
             self.nz_wind.reset()
+        if self.nz_ground is not None:
+            self.nz_ground.reset()
         a_trim = ep.alpha_trim_rad
         if self.sensed:
             meas = self.front.filtered(meas)
@@ -704,8 +722,9 @@ class MPCLaw:
             meas, _bad = self.front.guard.check(meas)
             theta, gamma, a_gnd_s, a_w_s = self.front.signals(meas)
             if self.nz_wind is not None and not self.front.vane_failed:  # hook: + the n_z path's high-pass
+                a_g_nz = a_gnd_s if self.nz_ground is None else self.nz_ground.update(a_gnd_s)  # hook 2
                 a_w_s = self.nz_wind.update(a_w_s, meas.nz_g, meas.q_radps, meas.canard_rad, meas.elevator_rad,
-                                            meas.speed_mps, a_gnd_s)
+                                            meas.speed_mps, a_g_nz)
         if not (_isfinite(meas.alpha_rad) and _isfinite(meas.q_radps) and _isfinite(theta)
                 and (not self.ng or _isfinite(gamma))):
             self.invalid_count += 1
@@ -917,14 +936,16 @@ SLOW_SENSOR_RATE_HZ = 30.0
 
 def rate_for_sensors(cfg: MPCConfig) -> MPCConfig:
     """``cfg`` unchanged when its sensor set (if sensed) delivers the α vane and the INS at least at
-    ``cfg.rate_hz``; else at :data:`SLOW_SENSOR_RATE_HZ` (``trim_alpha_window`` scaled to keep its time)."""
+    ``cfg.rate_hz``; else at :data:`SLOW_SENSOR_RATE_HZ` (``trim_alpha_window`` scaled to keep its time,
+    ``sensed_r_scale`` replaced by ``slow_sensor_r_scale`` when that is set)."""
     sens = cfg.sensors
     if not is_sensed(sens) or cfg.rate_hz <= SLOW_SENSOR_RATE_HZ:
         return cfg
     if min(sens.alpha_vane.rate_hz, sens.ins.rate_hz) >= cfg.rate_hz:
         return cfg
     window = max(1, round(cfg.trim_alpha_window * SLOW_SENSOR_RATE_HZ / cfg.rate_hz))
-    return dataclasses.replace(cfg, rate_hz=SLOW_SENSOR_RATE_HZ, trim_alpha_window=window)
+    r_scale = cfg.slow_sensor_r_scale if cfg.slow_sensor_r_scale > 0.0 else cfg.sensed_r_scale
+    return dataclasses.replace(cfg, rate_hz=SLOW_SENSOR_RATE_HZ, trim_alpha_window=window, sensed_r_scale=r_scale)
 
 
 def build_mpc_laws(model: LinearModel, trim=None, config: MPCConfig | None = None) -> list:
