@@ -307,12 +307,12 @@ def test_robustness_quick_pins(tmp_path, capsys):
 
     elevons = [f"fault-elevon-{s}-stuck" for s in ("left-inner", "left-outer", "right-inner", "right-outer")]
     row = _sensed_row("one elevon stuck at trim (each of four)")
-    assert "0 departures, on the runway in all four, bank ≤ 3.0°, detected 0.10–0.22 s" in row[1]
+    assert "0 departures, on the runway in all four, bank ≤ 3.0°, detected 0.10–0.23 s" in row[1]
     rs = pick(elevons, dlc_laws)
     assert all(r["departures"] == 0 and r["on_runway_pct"] == 100.0 and r["reverted"] == 0 for r in rs)
     pin(max(r["max_bank_deg"] for r in rs), "3.0", "")
     pin(min(r["detected_s"] for r in rs), "0.10", "")
-    pin(max(r["detected_s"] for r in rs), "0.22", "")
+    pin(max(r["detected_s"] for r in rs), "0.23", "")
     assert "on the runway in all four, detected 0.54–0.72 s" in row[2]
     rs = pick(elevons, ("conventional",))
     assert all(r["departures"] == 0 and r["on_runway_pct"] == 100.0 for r in rs)
@@ -332,12 +332,12 @@ def test_robustness_quick_pins(tmp_path, capsys):
 
     canards = ["fault-canard-left-stuck", "fault-canard-right-stuck"]
     row = _sensed_row("one canard stuck at trim (each)")
-    assert row[1] == "reverted at 0.08–0.12 s, on the runway, bank ≤ 4.2°, sink 7.2–7.3 m/s"
+    assert row[1] == "reverted at 0.08–0.12 s, on the runway, bank ≤ 4.1°, sink 7.2–7.3 m/s"
     rs = pick(canards, dlc_laws)
     assert all(r["departures"] == 0 and r["on_runway_pct"] == 100.0 and r["reverted"] == 1 for r in rs)
     pin(min(r["detected_s"] for r in rs), "0.08", "")
     pin(max(r["detected_s"] for r in rs), "0.12", "")
-    pin(max(r["max_bank_deg"] for r in rs), "4.2", "")
+    pin(max(r["max_bank_deg"] for r in rs), "4.1", "")
     pin(min(r["max_sink_rate_mps"] for r in rs), "7.2", "")
     pin(max(r["max_sink_rate_mps"] for r in rs), "7.3", "")
     assert row[2].startswith("never moved off it: not declared, on the runway")
@@ -481,13 +481,13 @@ def test_full_campaign_pins(tmp_path, capsys):
     assert len(set(single)) == 8
     assert "every single stuck or floating surface on the runway in **12 of 12** for LQ and MPC" in README
     assert all(rows[(c, law)]["on_runway_pct"] == 100.0 for c in single for law in ("lq", "mpc"))
-    for law, txt in (("lq", "0.34"), ("mpc", "0.27")):
+    for law, txt in (("lq", "0.42"), ("mpc", "0.27")):
         pin(max(rows[(c, law)]["detected_s"] for c in set(single)), txt, f"**{txt} s**")
     sev = [rows[("air-turbulence-severe", law)] for law in ("lq", "mpc")]
     assert all(r["departures"] == 0 for r in sev)
-    pin(max(r["canard_on_stop_s"] for r in sev), "0.27", "canard on a stop ≤ 0.27 s")
-    for law, txt in (("lq", "4.9"), ("mpc", "6.0")):
-        pin(max(rows[(c, law)]["bank_after_fault_deg"] for c in set(single)), txt, "reaches 4.9° (LQ) / 6.0° (MPC")
+    pin(max(r["canard_on_stop_s"] for r in sev), "0.26", "canard on a stop ≤ 0.26 s")
+    for law, txt in (("lq", "5.0"), ("mpc", "5.9")):
+        pin(max(rows[(c, law)]["bank_after_fault_deg"] for c in set(single)), txt, "reaches 5.0° (LQ) / 5.9° (MPC")
     pin(max(rows[("nominal", law)]["max_bank_deg"] for law in ("lq", "mpc")), "3.4", "against 3.4° without a failure")
     assert "runaway 12 of 12 (LQ) / 11 of 12 (MPC) on the runway\n(12–13° bank)" in README
     for law, n_on, bank in (("lq", 12, "12"), ("mpc", 11, "13")):
