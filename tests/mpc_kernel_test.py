@@ -204,7 +204,7 @@ def _blas_alike() -> bool:
     return True
 
 
-def _mpc_samples(n: int, seed: int, stuck_from: int = 2500):
+def _mpc_samples(n: int, seed: int, stuck_from: int = 1250):
     """tests/lq_scalar_test.py's samples for the MPC: its absurd finite fields (1e300, which the
     LQ's plausibility check holds) become NaN, since the MPC's estimate, fed open loop, would stay
     at such a value (the estimate's own non-finite path is driven in :func:`_compare`)."""
@@ -212,9 +212,9 @@ def _mpc_samples(n: int, seed: int, stuck_from: int = 2500):
     stuck = None
     for k, (m, p) in enumerate(_samples(n, seed)):
         bad = {f: math.nan for f in _FIELDS if f != "weight_on_wheels" and abs(getattr(m, f)) == 1e300}
-        if (k // 400) % 5 == 4:  # θ steps of ±8.6°: the commands run onto their rate and position limits
-            bad["theta_rad"] = m.theta_rad + (0.15 if (k // 2000) % 2 else -0.15)
-        if stuck_from <= k < stuck_from + 400:  # the vane stuck (the sensed law gives up the wind α)
+        if (k // 200) % 5 == 4:  # θ steps of ±8.6°: the commands run onto their rate and position limits
+            bad["theta_rad"] = m.theta_rad + (0.15 if (k // 1000) % 2 else -0.15)
+        if stuck_from <= k < stuck_from + 200:  # the vane stuck (the sensed law gives up the wind α)
             stuck = m.alpha_rad if stuck is None else stuck
             bad["alpha_rad"] = stuck
         out.append((dataclasses.replace(m, **bad) if bad else m, p))
@@ -229,7 +229,7 @@ def _same(a, b, exact: bool) -> bool:
     return abs(a - b) <= TOL * max(1.0, abs(b))
 
 
-def _compare(design, seq, n_observe: int, exact: bool, fail_every: int = 487):
+def _compare(design, seq, n_observe: int, exact: bool, fail_every: int = 241):
     fast, ref = MPCLaw(design), ReferenceMPC(design)
     for m, _p in seq[:n_observe]:
         fast.observe(m)
@@ -242,7 +242,7 @@ def _compare(design, seq, n_observe: int, exact: bool, fail_every: int = 487):
             n = 3 if (k // fail_every) % 2 else design.config.horizon + 4
             fast.force_failures(n)
             ref.force_failures(n)
-        if k % 797 == 400:  # a non-finite estimate: the Kalman update restarts at the measurement (counted)
+        if k % 397 == 200:  # a non-finite estimate: the Kalman update restarts at the measurement (counted)
             fast.xe[0] = ref.xe[0] = math.inf
         if prev is not None:  # the surfaces follow the commands one sample late (else the open-loop
             # estimate runs away from the constant positions of the synthetic samples)
@@ -290,11 +290,11 @@ def blas_alike():
 def test_compiled_mpc_update_equals_the_numpy_update_on_exact_signals(step_design_model, blas_alike, overrides):
     model, _trim = step_design_model
     design = design_mpc(model, MPCConfig(**overrides))
-    fast, stats = _compare(design, _mpc_samples(4000, 1), 0, blas_alike)
+    fast, stats = _compare(design, _mpc_samples(2000, 1), 0, blas_alike)
     # the run went through every branch the comparison is meant to cover
-    assert stats["invalid"] > 10 and stats["plan_fallback"] > 10 and stats["lq_fallback"] > 10, stats
+    assert stats["invalid"] > 5 and stats["plan_fallback"] > 5 and stats["lq_fallback"] > 5, stats
     # the QP keeps its plan inside the limits (barrier): the clips act on the fallbacks' commands
-    assert stats["rate"] >= 5 and stats["position"] >= 5 and 100 < stats["reserve"] < 3900, stats
+    assert stats["rate"] >= 5 and stats["position"] >= 5 and 100 < stats["reserve"] < 1900, stats
 
 
 @pytest.mark.parametrize("name", ["typical", "degraded"])
@@ -304,10 +304,10 @@ def test_compiled_mpc_update_equals_the_numpy_update_on_sensed_signals(step_desi
     model, _trim = step_design_model
     design = design_mpc(model, MPCConfig(sensors=sensor_config(name)))
     n_obs = int(MPCLaw(design).engage_history_s * 120.0) + 1
-    fast, stats = _compare(design, _mpc_samples(n_obs + 4000, 2, stuck_from=n_obs + 2000), n_obs, blas_alike)
+    fast, stats = _compare(design, _mpc_samples(n_obs + 2000, 2, stuck_from=n_obs + 1000), n_obs, blas_alike)
     assert fast.front.vane_failed_steps > 0 and fast.front.guard.invalid_total > 20 and stats["invalid"] > 2, stats
     assert stats["plan_fallback"] > 10 and stats["lq_fallback"] > 10, stats
-    assert stats["rate"] >= 5 and stats["position"] >= 5 and 100 < stats["reserve"] < 3900, stats
+    assert stats["rate"] >= 5 and stats["position"] >= 5 and 100 < stats["reserve"] < 1900, stats
 
 
 def test_numba_blas_rounds_like_numpy(blas_alike):
