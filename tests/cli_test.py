@@ -112,8 +112,10 @@ def test_bench_json(capsys):
         assert r > 0 and sp["min"] <= r <= sp["max"]
         # the ratio is the approach's time per step over the bare step's (same run)
         assert r == pytest.approx(res["approach_us_per_step"][law] / res["approach_bare_us_per_step"][law], rel=1e-9)
-        # the JSBSim part of an approach step is timed inside the surface stage's step (not 0)
-        assert 0 < res["approach_jsbsim_us_per_step"][law] < res["approach_us_per_step"][law]
+        # the JSBSim part of an approach step is timed inside the surface stage's step (not 0); it
+        # comes from one more approach, so it is not compared with the other timings (the two runs
+        # are separate measurements, and on a busy machine either can be the slower)
+        assert 0 < res["approach_jsbsim_us_per_step"][law] < math.inf
 
 
 def _rec(alpha_deg, agl_m, wow):

@@ -32,7 +32,7 @@ _numba_cache_dir()
 
 def _warm_fast_mpc() -> None:
     """One solve per kernel size the tests use (nx = 3 and 5 states, m = 2 inputs), one call of
-    each MPC law step, one sensor-suite step."""
+    each MPC law step, one call of the compiled actuator monitors, one sensor-suite step."""
     import numpy as np
 
     from dlc.laws.fastmpc.problem import build_problem
@@ -60,6 +60,15 @@ def _warm_fast_mpc() -> None:
     mk.measure_target(0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, P, xe, W)
     mk.apply_time_update(np.zeros(2), np.zeros(2), P, xe, W)
     mk.all_finite(np.zeros((5, 2)))
+    # the surface stage's seven actuator monitors as one compiled call (dlc/laws/monitor_kernel.py)
+    from dlc.laws.monitor import SURFACES, ActiveTestConfig, SurfaceMonitor
+    from dlc.laws.monitor_kernel import MonitorBank, bank_step
+
+    mon = SurfaceMonitor()
+    mon.reset(dict.fromkeys(SURFACES, 0.0))
+    bank = MonitorBank([mon.monitors[n] for n in SURFACES], ActiveTestConfig())
+    bank.load()
+    bank_step(*([0.0] * 14), 0, 0.0, 0.0, bank.S)
     # the sensor suite's compiled step (dlc/sensors/kernel.py)
     from dlc.sensors import Sensors, sensor_config
     from dlc.sensors.bench import _truths
