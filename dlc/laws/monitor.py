@@ -475,12 +475,17 @@ class ActiveTestSignal:
         self.frame = 0
         self.sn = self.cs = 0.0  # sin and cos of the last frame's phase
 
-    def next(self) -> tuple[tuple, tuple]:
-        """(d, d̃) of the six surfaces for this frame; advances one frame."""
+    def _advance(self) -> tuple[float, float]:
+        """sin and cos of this frame's phase (kept in ``sn``, ``cs``); advances one frame."""
         th = self.w * self.frame
         self.frame += 1
         self.sn = sn = math.sin(th)
         self.cs = cs = math.cos(th)
+        return sn, cs
+
+    def next(self) -> tuple[tuple, tuple]:
+        """(d, d̃) of the six surfaces for this frame; advances one frame."""
+        sn, cs = self._advance()
         s0, s1, s2, s3, s4, s5 = self.s
         c0, c1, c2, c3, c4, c5 = self.c
         d = (s0 * sn + c0 * cs, s1 * sn + c1 * cs, s2 * sn + c2 * cs, s3 * sn + c3 * cs, s4 * sn + c4 * cs,
@@ -489,13 +494,9 @@ class ActiveTestSignal:
               s5 * cs - c5 * sn)
         return d, dq
 
-
     def next_d(self) -> tuple:
         """d of the six surfaces for this frame (as :meth:`next`, without the quadrature); advances one frame."""
-        th = self.w * self.frame
-        self.frame += 1
-        self.sn = sn = math.sin(th)
-        self.cs = cs = math.cos(th)
+        sn, cs = self._advance()
         s0, s1, s2, s3, s4, s5 = self.s
         c0, c1, c2, c3, c4, c5 = self.c
         return (s0 * sn + c0 * cs, s1 * sn + c1 * cs, s2 * sn + c2 * cs, s3 * sn + c3 * cs, s4 * sn + c4 * cs,
