@@ -36,7 +36,7 @@ class MovingAverage:
     window : int
         Number of samples averaged (≥ 1). Default 2000 (thesis §4.4.1).
     bound : float
-        Samples with \|x\| > ``bound`` are treated like non-finite ones (held, counted): one
+        Samples with ``|x| > bound`` are treated like non-finite ones (held, counted): one
         finite but absurd sample (1e300 from a broken unit) would otherwise stay in the
         average for a whole window. Default ∞ (no bound).
 
