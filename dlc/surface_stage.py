@@ -217,18 +217,13 @@ class SurfaceStage:
 
     def _leave_bank(self) -> None:
         """The monitor objects take over from the compiled bank (their state brought up to date)."""
-        bank = self._bank
-        if bank is not None:
-            mon = self.monitor
-            if mon.bank_dirty:
-                mon.bank_dirty = False
-                bank.store()
-            mon.bank = None
+        if self._bank is not None:
+            self.monitor.detach_bank()
             self._bank = None
 
-    def _bank_frame(self, td) -> bool:
-        """The monitors' frame as one compiled call; True if a failure was declared (then the
-        objects have taken over, :attr:`_bank` is None, and the failures are declared)."""
+    def _bank_frame(self, td) -> None:
+        """The monitors' frame as one compiled call; when it declares a failure, the objects take
+        over (:attr:`_bank` becomes None) and declare it."""
         gc0, gp0, gc1, gp1, gc2, gp2, gc3, gp3, gc4, gp4, gc5, gp5, gc6, gp6 = self._getters14
         if td is not None:
             ts = self.test_signal
@@ -236,20 +231,19 @@ class SurfaceStage:
         else:
             mode, sn, cs = (2 if self._test_d is not None else 0), 0.0, 0.0
         bank = self._bank
-        if not bank_step(gc0(), gp0(), gc1(), gp1(), gc2(), gp2(), gc3(), gp3(), gc4(), gp4(), gc5(), gp5(),
-                         gc6(), gp6(), mode, sn, cs, bank.S):
-            self.monitor.bank_dirty = True
-            self._test_d = td
-            return False
-        flags = bank.flags()
+        declared = bank_step(gc0(), gp0(), gc1(), gp1(), gc2(), gp2(), gc3(), gp3(), gc4(), gp4(), gc5(), gp5(),
+                             gc6(), gp6(), mode, sn, cs, bank.S)
         self.monitor.bank_dirty = True
+        if not declared:
+            self._test_d = td
+            return
+        flags = bank.flags()
         self._leave_bank()
         mons = [m for m, _, _ in self._pairs]
         new = [mons[i].declare_by_residual(0.0) for i in range(7) if flags[i] == 1]
         new += [mons[i].declare_by_test(0.0) for i in range(7) if flags[i] == 2]
         self._test_d = td
         self._declared(new)
-        return True
 
     # ------------------------------------------------------------------ the frame
     def _step(self) -> bool:

@@ -27,7 +27,7 @@ from numba import njit
 
 from dlc.laws.base import ground_alpha_rad
 from dlc.laws.fastmpc.solver import STATUS_MAX_ITER, STATUS_NAMES
-from dlc.laws.mpc import MPCConfig, MPCLaw, _clip, _isfinite, design_mpc
+from dlc.laws.mpc import MPCConfig, MPCLaw, _isfinite, design_mpc
 from lq_scalar_test import _FIELDS, _samples
 
 # the reference's NumPy products overflow on the injected infinite estimate (as on main)
@@ -170,8 +170,8 @@ class ReferenceMPC(MPCLaw):
             self._lq_engaged = False
         # the applied command always meets the rate (vs last applied) and position limits
         du = self.config.limits.rate_radps * self.dt_s
-        u = _clip(u_new, u_prev - du, u_prev + du)  # np.clip's ufunc, without its Python wrapper
-        u = _clip(u, lo, hi)
+        u = np.clip(u_new, u_prev - du, u_prev + du)
+        u = np.clip(u, lo, hi)
         self.u_dev = u
         # Kalman time update with the applied command (4.18) (and the measured gust)
         self.xe = d.Ae @ self.xe + d.Be @ u

@@ -697,6 +697,18 @@ _ROWS = tuple(tuple(j for j in range(3) if (i >> j) & 1) for i in range(8))
 RADAR_BARO_INERTIAL_STATES = BARO_INERTIAL_STATES + ("radar_offset_m", "radar_lagged_m", "accel_offset_mps2")
 
 
+def _gain_key(rows: tuple, radar: bool, height_m: float, ground_speed_mps: float) -> tuple:
+    """The schedule of :meth:`RadarBaroInertialFilter.gain`: (rows, grid index of the nearest
+    :data:`RADAR_HEIGHT_GRID_M` height, ground speed in :data:`TERRAIN_SPEED_STEP_MPS` steps), the
+    height and speed only with the radar among the measurements (else 0, 80 m/s)."""
+    if not radar:
+        return rows, 0, 80.0
+    k = min(_N_RADAR_GRID - 1, max(0, round(math.log2(1.0 + max(height_m, 0.0) / 2.0))))
+    vg = (max(1.0, round(ground_speed_mps / TERRAIN_SPEED_STEP_MPS)) * TERRAIN_SPEED_STEP_MPS
+          if math.isfinite(ground_speed_mps) else 80.0)
+    return rows, k, vg
+
+
 class RadarBaroInertialFilter(_VerticalChannel):
     """The baro-inertial vertical channel (:class:`BaroInertialFilter`) with the radar
     altimeter as a second height measurement near the ground and a constant offset of the
@@ -784,10 +796,8 @@ class RadarBaroInertialFilter(_VerticalChannel):
 
     def gain(self, rows: tuple[int, ...], height_m: float, ground_speed_mps: float):
         """The scheduled stationary gain (:func:`radar_baro_inertial_gain`) for these measurements."""
-        k = min(len(RADAR_HEIGHT_GRID_M) - 1, max(0, round(math.log2(1.0 + max(height_m, 0.0) / 2.0)))) if 2 in rows else 0
-        vg = max(1.0, round(ground_speed_mps / TERRAIN_SPEED_STEP_MPS)) * TERRAIN_SPEED_STEP_MPS \
-            if math.isfinite(ground_speed_mps) and 2 in rows else 80.0
-        key = (rows, k, vg)
+        key = _gain_key(rows, 2 in rows, height_m, ground_speed_mps)
+        k, vg = key[1], key[2]
         m = self._gains.get(key)
         if m is None:  # as 8 rows of (INS, baro, radar) gains, 0 for a measurement not in ``rows``
             g = radar_baro_inertial_gain(self._base, self._radar, rows, RADAR_HEIGHT_GRID_M[k], vg)[0]
@@ -838,13 +848,7 @@ class RadarBaroInertialFilter(_VerticalChannel):
             e0 = vs_mps - v - d if ok_v else 0.0
             e1 = h_baro_m - hl if ok_h else 0.0
             e2 = h_radar_m - rl if ok_r else 0.0
-            if ok_r:  # the schedule of gain(): nearest grid height, ground speed in steps
-                k = min(_N_RADAR_GRID - 1, max(0, round(math.log2(1.0 + max(rl, 0.0) / 2.0))))
-                vg = max(1.0, round(ground_speed_mps / TERRAIN_SPEED_STEP_MPS)) * TERRAIN_SPEED_STEP_MPS \
-                    if math.isfinite(ground_speed_mps) else 80.0
-            else:
-                k, vg = 0, 80.0
-            M = self._gains.get((rows, k, vg))
+            M = self._gains.get(_gain_key(rows, ok_r, rl, ground_speed_mps))
             if M is None:
                 M = self.gain(rows, rl if ok_r else 0.0, ground_speed_mps)
             g0, g1, g2, g3, g4, g5, g6, g7 = M

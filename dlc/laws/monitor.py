@@ -342,13 +342,22 @@ class SurfaceMonitor:
         self.bank = None
         self.bank_dirty = False  # the bank's state is newer than the objects'
 
-    @property
-    def monitors(self) -> dict:
-        """Surface → :class:`ActuatorMonitor` (brought up to date from :attr:`bank` first)."""
+    def _sync(self) -> None:
+        """Copy a newer :attr:`bank` state into the objects."""
         if self.bank_dirty:
             self.bank_dirty = False
             self.bank.store()
+
+    @property
+    def monitors(self) -> dict:
+        """Surface → :class:`ActuatorMonitor` (brought up to date from :attr:`bank` first)."""
+        self._sync()
         return self._monitors
+
+    def detach_bank(self) -> None:
+        """The objects take over from :attr:`bank` (their state brought up to date first)."""
+        self._sync()
+        self.bank = None
 
     def reset(self, positions_deg: dict) -> None:
         """Start on the measured positions (dict surface → deg); clears the failures."""

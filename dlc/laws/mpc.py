@@ -95,10 +95,6 @@ from dlc.laws.trim_alpha import DEFAULT_WINDOW, check_window
 from dlc.linear_model import LinearModel, pitch_model
 from dlc.pilot.stick import StickConfig
 
-try:  # np.clip's ufunc (np.clip adds a Python wrapper of about 1.3 µs per call on 2-vectors)
-    from numpy._core.umath import clip as _clip
-except ImportError:  # pragma: no cover - other NumPy layouts
-    _clip = np.clip
 _isfinite = math.isfinite
 _commands = slots_constructor(Commands)
 
@@ -686,7 +682,7 @@ class MPCLaw:
         # the QP works in deviations from u0: its amplitude limits are the surface
         # travel about the positions at engage (not the absolute travel)
         self._lo_dev, self._hi_dev = self._limits_dev()  # constant while engaged (u0 is)
-        self.solver.set_amplitude_limits(*self._limits_dev())
+        self.solver.set_amplitude_limits(self._lo_dev, self._hi_dev)
         self._bind_kernel_constants()
         self._lq_engaged = False
         self._engaged = True

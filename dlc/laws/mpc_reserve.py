@@ -31,11 +31,6 @@ import math
 
 import numpy as np
 
-try:  # np.clip's ufunc, without the Python wrapper (the per-step path)
-    from numpy._core.umath import clip as _clip
-except ImportError:  # pragma: no cover - other NumPy layouts
-    _clip = np.clip
-
 from dlc.laws.reserve import CanardReserveConfig
 
 
@@ -123,4 +118,4 @@ class TargetReserve:
                     xr = t[:self.nx]
                     ur = np.array([uc, t[self.nx]])
                     self.active = True
-        return xr, _clip(ur, lo, hi)
+        return xr, np.clip(ur, lo, hi)
